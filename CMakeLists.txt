@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.22)
+project(intrude VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(INTRUDE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(INTRUDE_BUILD_TESTS "Build the tests" ON)
+option(INTRUDE_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+
+find_package(OpenMP REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+if(INTRUDE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+configure_file(src/intrude/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/intrude/core/version.hpp)
+
+# One library per module; dependencies point one way:
+# core <- contact, neighbor <- boundary <- sim <- scene <- io <- apps
+function(intrude_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(intrude_${name} STATIC ${M_SOURCES})
+  target_include_directories(intrude_${name} PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
+  target_link_libraries(intrude_${name} PUBLIC ${M_DEPS})
+endfunction()
+
+intrude_module(core SOURCES src/intrude/core/particles.cpp src/intrude/core/material.cpp
+               DEPS OpenMP::OpenMP_CXX)
+intrude_module(neighbor SOURCES src/intrude/neighbor/cell_grid.cpp src/intrude/neighbor/pair_list.cpp
+               DEPS intrude_core)
+intrude_module(boundary SOURCES src/intrude/boundary/body.cpp DEPS intrude_core)
+intrude_module(sim SOURCES src/intrude/sim/world.cpp
+               DEPS intrude_neighbor intrude_boundary)
+intrude_module(scene SOURCES src/intrude/scene/bed.cpp src/intrude/scene/intrusion.cpp
+               src/intrude/scene/measure.cpp
+               DEPS intrude_sim)
+intrude_module(io SOURCES src/intrude/io/config.cpp src/intrude/io/scene_file.cpp
+               src/intrude/io/files.cpp src/intrude/io/progress.cpp
+               src/intrude/io/toml_reader.cpp
+               DEPS intrude_scene tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json)
+
+add_subdirectory(apps/intrude)
+
+if(INTRUDE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(INTRUDE_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench/micro)
+  endif()
+endif()

@@ -1,0 +1,23 @@
+// The subcommands of the `intrude` tool.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace intrude::app {
+
+struct RunOptions {
+  std::string config;
+  std::vector<std::string> overrides;
+  std::string out;
+  bool quiet = false;
+};
+int run_command(const RunOptions& o);
+
+struct SimulateOptions {
+  std::string scene;
+  std::string out;
+};
+int simulate_command(const SimulateOptions& o);
+
+}  // namespace intrude::app

@@ -1,0 +1,42 @@
+// intrude: granular intrusion DEM. `intrude run CONFIG.toml` prepares (or reuses) a settled bed
+// and pushes two rods into it; `intrude simulate SCENE.toml` runs a general verification scene.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+
+#include "commands.hpp"
+#include "intrude/core/version.hpp"
+#include "intrude/io/config.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"intrude: DEM of rigid intruders pushed into granular beds"};
+  app.set_version_flag("--version", intrude::kVersion);
+  app.require_subcommand(1);
+
+  intrude::app::RunOptions run;
+  auto* run_cmd = app.add_subcommand("run", "prepare or reuse a settled bed and push two rods into it");
+  run_cmd->add_option("config", run.config, "TOML config (see examples/)")->required();
+  run_cmd->add_option("--set", run.overrides, "override a config key: --set intruders.gap_over_d=3")
+      ->take_all();
+  run_cmd->add_option("--out", run.out, "output directory (default: runs/<config name>)");
+  run_cmd->add_flag("--quiet", run.quiet, "no progress line on stderr");
+
+  intrude::app::SimulateOptions sim;
+  auto* sim_cmd = app.add_subcommand("simulate", "run a general scene, write trajectory.csv");
+  sim_cmd->add_option("scene", sim.scene, "scene TOML (see examples/verify/)")->required();
+  sim_cmd->add_option("--out", sim.out, "output directory (default: runs/<scene name>)");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run_cmd) return intrude::app::run_command(run);
+    if (*sim_cmd) return intrude::app::simulate_command(sim);
+  } catch (const intrude::ConfigError& e) {
+    std::fprintf(stderr, "intrude: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "intrude: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

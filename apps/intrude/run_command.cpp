@@ -1,0 +1,171 @@
+// `intrude run CONFIG.toml [--set k=v ...] [--out DIR]`: settled bed (prepared, or loaded from
+// the bed cache when its parameters match), then the two-rod intrusion. Writes force.csv,
+// bed.csv, summary.json and the resolved config.toml, each atomically.
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "commands.hpp"
+#include "intrude/core/version.hpp"
+#include "intrude/io/config.hpp"
+#include "intrude/io/files.hpp"
+#include "intrude/io/progress.hpp"
+#include "intrude/scene/bed.hpp"
+#include "intrude/scene/intrusion.hpp"
+
+namespace intrude::app {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json stage_json(const StageTimes& t) {
+  return {{"neighbor_s", t.neighbor},
+          {"particle_contacts_s", t.pair},
+          {"wall_and_rod_contacts_s", t.boundary},
+          {"integration_s", t.integrate}};
+}
+
+json bed_json(const BedStats& s) {
+  return {{"steps", s.steps},
+          {"simulated_time_s", s.simulated_time},
+          {"wall_time_s", s.wall_time},
+          {"particle_steps_per_second",
+           s.wall_time > 0 ? double(s.particles) * double(s.steps) / s.wall_time : 0.0},
+          {"energy_ratio", s.energy_ratio},
+          {"packing_fraction", s.packing_fraction},
+          {"surface_height_m", s.surface_height},
+          {"particles", s.particles},
+          {"stage_times", stage_json(s.stage_times)}};
+}
+
+BedStats bed_from_json(const json& j) {
+  BedStats s;
+  s.steps = j.at("steps").get<std::uint64_t>();
+  s.simulated_time = j.at("simulated_time_s").get<double>();
+  s.wall_time = j.at("wall_time_s").get<double>();
+  s.energy_ratio = j.at("energy_ratio").get<double>();
+  s.packing_fraction = j.at("packing_fraction").get<double>();
+  s.surface_height = j.at("surface_height_m").get<double>();
+  s.particles = j.at("particles").get<std::size_t>();
+  return s;
+}
+
+// Settled bed: from the cache when a bed with the same parameters exists, else prepared (and
+// cached). Returns whether it came from the cache.
+bool settled_bed(const RunConfig& cfg, World& world, BedStats& stats, ProgressPrinter& progress) {
+  const std::string key = bed_cache_key(cfg);
+  const fs::path dir = bed_cache_directory(cfg.bed.cache_dir);
+  const fs::path bed_file = dir / (key + ".bed"), meta_file = dir / (key + ".json");
+  if (cfg.bed.cache && fs::exists(bed_file) && fs::exists(meta_file)) {
+    try {
+      std::ifstream meta(meta_file);
+      const json m = json::parse(meta);
+      std::ifstream in(bed_file, std::ios::binary);
+      world.load(in);
+      stats = bed_from_json(m.at("bed"));
+      return true;
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "intrude: cached bed {} unreadable ({}); preparing a new one\n",
+                 bed_file.string(), e.what());
+      world = make_container(cfg);
+    }
+  }
+  stats = prepare_bed(world, cfg, [&](const Progress& p) { progress(p); });
+  progress.finish();
+  if (cfg.bed.cache) {
+    write_atomically(bed_file, [&](std::ostream& o) { world.save(o); }, true);
+    const json m = {{"version", kVersion}, {"key", bed_key_json(cfg)}, {"bed", bed_json(stats)}};
+    write_text_atomically(meta_file, m.dump(2) + "\n");
+  }
+  return false;
+}
+
+std::string bed_csv(const World& w) {
+  std::string s = "id,x,y,z,radius,density\n";
+  const Particles& p = w.particles;
+  std::vector<std::uint32_t> slot(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) slot[p.id[k]] = static_cast<std::uint32_t>(k);
+  for (std::uint32_t id = 0; id < p.size(); ++id) {
+    const std::size_t k = slot[id];
+    const double r = p.radius[k];
+    const double density = p.mass[k] / (4.0 / 3.0 * 3.14159265358979323846 * r * r * r);
+    s += fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", id, p.position[k].x,
+                     p.position[k].y, p.position[k].z, r, density);
+  }
+  return s;
+}
+
+}  // namespace
+
+int run_command(const RunOptions& o) {
+  const RunConfig cfg = load_run_config(o.config, o.overrides);  // validated before any output
+  const fs::path out = o.out.empty() ? fs::path("runs") / fs::path(o.config).stem() : fs::path(o.out);
+  if (cfg.run.threads > 0) omp_set_num_threads(cfg.run.threads);
+  const int threads = omp_get_max_threads();
+
+  ProgressPrinter progress(!o.quiet);
+  World world = make_container(cfg);
+  BedStats bed;
+  const bool cached = settled_bed(cfg, world, bed, progress);
+  write_text_atomically(out / "bed.csv", bed_csv(world));
+
+  std::string force_csv =
+      "time_s,depth_m,fz_total_N,fx_rod0_N,fy_rod0_N,fz_rod0_N,fx_rod1_N,fy_rod1_N,fz_rod1_N\n";
+  const IntrusionResult res = run_intrusion(
+      world, cfg, bed.surface_height,
+      [&](const ForceSample& s) {
+        force_csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
+                                 s.time, s.depth, s.fz_total, s.rod[0].x, s.rod[0].y, s.rod[0].z,
+                                 s.rod[1].x, s.rod[1].y, s.rod[1].z);
+      },
+      [&](const Progress& p) { progress(p); });
+  progress.finish();
+
+  const double n = static_cast<double>(world.particles.size());
+  const double pss = res.wall_time > 0 ? n * double(res.steps) / res.wall_time : 0.0;
+  json intrusion = {{"steps", res.steps},
+                    {"wall_time_s", res.wall_time},
+                    {"particle_steps_per_second", pss},
+                    {"final_depth_m", res.final_depth},
+                    {"stage_times", stage_json(res.stage_times)}};
+  json bed_summary = bed_json(bed);
+  bed_summary["cached"] = cached;
+  bed_summary["cache_key"] = bed_cache_key(cfg);
+  const json summary = {{"program", "intrude"},
+                        {"version", kVersion},
+                        {"work_J", res.work},
+                        {"work_above_surface_J", res.work_above_surface},
+                        {"peak_force_N", res.peak_force},
+                        {"particles", world.particles.size()},
+                        {"packing_fraction", bed.packing_fraction},
+                        {"surface_height_m", bed.surface_height},
+                        {"rod_start_bottom_z_m", res.start_bottom_z},
+                        {"steps", res.steps},
+                        {"wall_time_s", res.wall_time},
+                        {"particle_steps_per_second", pss},
+                        {"threads", threads},
+                        {"bed", bed_summary},
+                        {"intrusion", intrusion},
+                        {"config", config_to_json(cfg)}};
+  write_text_atomically(out / "force.csv", force_csv);
+  write_text_atomically(out / "config.toml", config_to_toml(cfg));
+  write_text_atomically(out / "summary.json", summary.dump(2) + "\n");
+
+  fmt::print("particles {}  packing fraction {:.4f}  surface {:.2f} mm  bed {}\n",
+             world.particles.size(), bed.packing_fraction, bed.surface_height * 1e3,
+             cached ? "from cache" : fmt::format("prepared in {:.1f} s", bed.wall_time));
+  fmt::print("intrusion to {:.1f} mm: {} steps in {:.1f} s ({:.3g} particle-steps/s, {} threads)\n",
+             res.final_depth * 1e3, res.steps, res.wall_time, pss, threads);
+  fmt::print("W = {:.6g} J  (above the surface: {:.3g} J)  peak force {:.4g} N\n", res.work,
+             res.work_above_surface, res.peak_force);
+  fmt::print("results in {}\n", out.string());
+  return 0;
+}
+
+}  // namespace intrude::app

@@ -1,0 +1,33 @@
+// Reading `intrude run` configs: TOML (toml++) plus `--set key=value` overrides, validated into a
+// RunConfig. Every error names the key, the value and what is allowed; unknown keys are errors.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "intrude/scene/specs.hpp"
+
+namespace intrude {
+
+struct ConfigError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Parses TOML text (source names the file in messages) with overrides "a.b=value" applied
+// before validation. Values of overrides are read as TOML values, or as strings if they are not.
+RunConfig parse_run_config(const std::string& toml_text, const std::string& source,
+                           const std::vector<std::string>& overrides = {});
+RunConfig load_run_config(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// The resolved config, every key with its value (gap both in metres and in diameters).
+nlohmann::json config_to_json(const RunConfig& cfg);
+std::string config_to_toml(const RunConfig& cfg);
+
+// The part of the config a settled bed depends on (cache key material).
+nlohmann::json bed_key_json(const RunConfig& cfg);
+std::string bed_cache_key(const RunConfig& cfg);  // 16 hex digits
+
+}  // namespace intrude

@@ -1,0 +1,102 @@
+// Validated TOML reads (see toml_reader.hpp).
+#include "intrude/io/toml_reader.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace intrude {
+
+std::string describe(const toml::node& n) {
+  std::ostringstream s;
+  if (n.is_string())
+    s << '"' << n.value<std::string>().value_or("") << '"';
+  else if (n.is_table())
+    s << "a table";
+  else
+    n.visit([&](const auto& v) {
+      if constexpr (toml::is_array<decltype(v)>)
+        s << "an array " << v;
+      else
+        s << v;
+    });
+  return s.str();
+}
+
+void fail(const std::string& key, const std::string& value, const std::string& allowed) {
+  throw ConfigError(fmt::format("config error: {} = {}: {}", key, value, allowed));
+}
+
+const toml::node* Reader::get(const std::string& key) {
+  known_.insert(key);
+  return root_.at_path(key).node();
+}
+
+void Reader::number(const std::string& key, double& out, const std::function<bool(double)>& ok,
+                    const char* allowed) {
+  const toml::node* n = get(key);
+  if (!n) return;
+  if (!n->is_number()) fail(name(key), describe(*n), "must be a number");
+  const double v = n->value<double>().value();
+  if (!std::isfinite(v) || (ok && !ok(v))) fail(name(key), describe(*n), allowed);
+  out = v;
+}
+
+void Reader::integer(const std::string& key, std::int64_t& out, std::int64_t lo, std::int64_t hi,
+                     const char* allowed) {
+  const toml::node* n = get(key);
+  if (!n) return;
+  if (!n->is_integer()) fail(name(key), describe(*n), "must be an integer");
+  const std::int64_t v = n->value<std::int64_t>().value();
+  if (v < lo || v > hi) fail(name(key), describe(*n), allowed);
+  out = v;
+}
+
+void Reader::boolean(const std::string& key, bool& out) {
+  const toml::node* n = get(key);
+  if (!n) return;
+  if (!n->is_boolean()) fail(name(key), describe(*n), "must be true or false");
+  out = n->value<bool>().value();
+}
+
+void Reader::string(const std::string& key, std::string& out) {
+  const toml::node* n = get(key);
+  if (!n) return;
+  if (!n->is_string()) fail(name(key), describe(*n), "must be a string");
+  out = n->value<std::string>().value();
+}
+
+void Reader::walk(const toml::table& t, const std::string& prefix) const {
+  for (const auto& [k, v] : t) {
+    const std::string key =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (known_.count(key)) continue;
+    if (v.is_table() && known_sections().count(key)) {
+      walk(*v.as_table(), key);
+      continue;
+    }
+    std::string allowed;
+    for (const auto& kk : known_) {
+      const auto dot = kk.rfind('.');
+      const std::string section = dot == std::string::npos ? "" : kk.substr(0, dot);
+      if (section == prefix) allowed += (allowed.empty() ? "" : ", ") + kk;
+    }
+    if (allowed.empty()) {
+      for (const auto& s : known_sections()) allowed += (allowed.empty() ? "[" : ", [") + s + "]";
+      fail(name(key), describe(v), "unknown section or key; the sections are " + allowed);
+    }
+    fail(name(key), describe(v), "unknown key; the keys here are " + allowed);
+  }
+}
+
+std::set<std::string> Reader::known_sections() const {
+  std::set<std::string> s;
+  for (const auto& k : known_) {
+    const auto dot = k.rfind('.');
+    if (dot != std::string::npos) s.insert(k.substr(0, dot));
+  }
+  return s;
+}
+
+}  // namespace intrude

@@ -1,0 +1,45 @@
+// Typed, validated reads out of a toml++ table that remember which keys were read, so that
+// every key left over can be reported as unknown. Errors name the key, the value and the rule.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <set>
+#include <string>
+
+#include <toml++/toml.h>
+
+#include "intrude/io/config.hpp"
+
+namespace intrude {
+
+std::string describe(const toml::node& n);
+[[noreturn]] void fail(const std::string& key, const std::string& value, const std::string& allowed);
+
+class Reader {
+ public:
+  // prefix: how the table is named in messages ("" for the root, "particles[2]" for an element).
+  explicit Reader(const toml::table& t, std::string prefix = "") : root_(t), prefix_(std::move(prefix)) {}
+
+  const toml::node* get(const std::string& key);
+  void number(const std::string& key, double& out, const std::function<bool(double)>& ok = nullptr,
+              const char* allowed = "");
+  void integer(const std::string& key, std::int64_t& out, std::int64_t lo, std::int64_t hi,
+               const char* allowed);
+  void boolean(const std::string& key, bool& out);
+  void string(const std::string& key, std::string& out);
+  bool has(const std::string& key) { return get(key) != nullptr; }
+  std::string name(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
+
+  // Every key present in the table but never read is an error.
+  void reject_unknown() const { walk(root_, ""); }
+
+ private:
+  void walk(const toml::table& t, const std::string& prefix) const;
+  std::set<std::string> known_sections() const;
+  const toml::table& root_;
+  std::string prefix_;
+  std::set<std::string> known_;
+};
+
+}  // namespace intrude

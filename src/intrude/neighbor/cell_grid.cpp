@@ -1,0 +1,57 @@
+// Cell grid construction by counting sort (stable: particles ascend within a cell).
+#include "intrude/neighbor/cell_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace intrude {
+
+void CellGrid::build(const std::vector<Vec3>& position, double cell_size, std::size_t max_cells) {
+  const std::size_t n = position.size();
+  Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+          std::numeric_limits<double>::max()};
+  Vec3 hi{-lo.x, -lo.y, -lo.z};
+  for (const Vec3& x : position) {
+    lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+    hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+  }
+  if (n == 0) lo = hi = {};
+  double h = cell_size;
+  for (;;) {
+    nx_ = std::max(1, static_cast<int>(std::floor((hi.x - lo.x) / h)) + 1);
+    ny_ = std::max(1, static_cast<int>(std::floor((hi.y - lo.y) / h)) + 1);
+    nz_ = std::max(1, static_cast<int>(std::floor((hi.z - lo.z) / h)) + 1);
+    if (static_cast<double>(nx_) * ny_ * nz_ <= static_cast<double>(max_cells)) break;
+    h *= 1.5;
+  }
+  lo_ = lo;
+  inv_h_ = 1.0 / h;
+  const std::size_t ncell = static_cast<std::size_t>(nx_) * ny_ * nz_;
+  cell_start_.assign(ncell + 1, 0);
+  particle_cell_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<std::uint32_t>(cell_of(position[i]));
+    particle_cell_[i] = c;
+    ++cell_start_[c + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_particles_.resize(n);
+  std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    cell_particles_[fill[particle_cell_[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+void CellGrid::cell_coords(const Vec3& x, int& cx, int& cy, int& cz) const {
+  cx = std::clamp(static_cast<int>((x.x - lo_.x) * inv_h_), 0, nx_ - 1);
+  cy = std::clamp(static_cast<int>((x.y - lo_.y) * inv_h_), 0, ny_ - 1);
+  cz = std::clamp(static_cast<int>((x.z - lo_.z) * inv_h_), 0, nz_ - 1);
+}
+
+int CellGrid::cell_of(const Vec3& x) const {
+  int cx, cy, cz;
+  cell_coords(x, cx, cy, cz);
+  return index(cx, cy, cz);
+}
+
+}  // namespace intrude

@@ -1,0 +1,37 @@
+// Uniform cell grid over the particles' bounding box, filled by a counting sort. Used to build
+// Verlet lists and to order particles spatially; rebuilt at each neighbour-list rebuild.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "intrude/core/vec3.hpp"
+
+namespace intrude {
+
+class CellGrid {
+ public:
+  // cell_size >= the largest interaction range; the grid is capped at max_cells cells by
+  // enlarging the cells (particles that fly far away must not blow up memory).
+  void build(const std::vector<Vec3>& position, double cell_size,
+             std::size_t max_cells = 1u << 24);
+
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  int nz() const { return nz_; }
+  int cell_of(const Vec3& x) const;
+  void cell_coords(const Vec3& x, int& cx, int& cy, int& cz) const;
+  int index(int cx, int cy, int cz) const { return (cz * ny_ + cy) * nx_ + cx; }
+  // Particles of cell c are cell_particles()[cell_start()[c] .. cell_start()[c+1]), ascending.
+  const std::vector<std::uint32_t>& cell_start() const { return cell_start_; }
+  const std::vector<std::uint32_t>& cell_particles() const { return cell_particles_; }
+  const std::vector<std::uint32_t>& particle_cell() const { return particle_cell_; }
+
+ private:
+  Vec3 lo_;
+  double inv_h_ = 1.0;
+  int nx_ = 1, ny_ = 1, nz_ = 1;
+  std::vector<std::uint32_t> cell_start_, cell_particles_, particle_cell_;
+};
+
+}  // namespace intrude

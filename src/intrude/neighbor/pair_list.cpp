@@ -1,0 +1,133 @@
+// Verlet half-list construction (cell grid, parallel over particle chunks, deterministic
+// output) and tangential-history transfer across rebuilds.
+#include "intrude/neighbor/pair_list.hpp"
+
+#include <algorithm>
+#include <omp.h>
+
+namespace intrude {
+
+long PairList::find(std::uint32_t i, std::uint32_t j) const {
+  const auto first = partner.begin() + offset[i];
+  const auto last = partner.begin() + offset[i + 1];
+  const auto it = std::lower_bound(first, last, j);
+  if (it == last || *it != j) return -1;
+  return static_cast<long>(it - partner.begin());
+}
+
+namespace {
+
+void build_reverse(PairList& out) {
+  const std::size_t n = out.particles();
+  out.reverse_offset.assign(n + 1, 0);
+  for (std::uint32_t j : out.partner) ++out.reverse_offset[j + 1];
+  for (std::size_t k = 0; k < n; ++k) out.reverse_offset[k + 1] += out.reverse_offset[k];
+  out.reverse_pair.resize(out.partner.size());
+  std::vector<std::uint32_t> fill(out.reverse_offset.begin(), out.reverse_offset.end() - 1);
+  // Pairs are visited in ascending index order, so each particle's reverse entries ascend.
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = out.offset[i]; k < out.offset[i + 1]; ++k)
+      out.reverse_pair[fill[out.partner[k]]++] = k;
+}
+
+}  // namespace
+
+void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
+                     const std::vector<double>& radius, double skin, PairList& out) {
+  const std::size_t n = position.size();
+  const auto& start = grid.cell_start();
+  const auto& cells = grid.cell_particles();
+  const int nthreads = omp_get_max_threads();
+  std::vector<std::vector<std::uint32_t>> chunk_partner(nthreads);
+  std::vector<std::uint32_t> count(n + 1, 0);
+
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int t = omp_get_thread_num();
+    const int nt = omp_get_num_threads();
+    const std::size_t lo = n * t / nt;
+    const std::size_t hi = n * (t + 1) / nt;
+    auto& mine = chunk_partner[t];
+    mine.clear();
+    std::vector<std::uint32_t> local;
+    for (std::size_t i = lo; i < hi; ++i) {
+      local.clear();
+      const Vec3 xi = position[i];
+      const double ri = radius[i] + skin;
+      int cx, cy, cz;
+      grid.cell_coords(xi, cx, cy, cz);
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int z = cz + dz;
+        if (z < 0 || z >= grid.nz()) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int y = cy + dy;
+          if (y < 0 || y >= grid.ny()) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int x = cx + dx;
+            if (x < 0 || x >= grid.nx()) continue;
+            const int c = grid.index(x, y, z);
+            for (std::uint32_t s = start[c]; s < start[c + 1]; ++s) {
+              const std::uint32_t j = cells[s];
+              if (j <= i) continue;
+              const double reach = ri + radius[j];
+              if (norm2(position[j] - xi) < reach * reach) local.push_back(j);
+            }
+          }
+        }
+      }
+      std::sort(local.begin(), local.end());
+      count[i + 1] = static_cast<std::uint32_t>(local.size());
+      mine.insert(mine.end(), local.begin(), local.end());
+    }
+  }
+
+  out.offset.resize(n + 1);
+  out.offset[0] = 0;
+  for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] = out.offset[i] + count[i + 1];
+  out.partner.resize(out.offset[n]);
+  std::size_t pos = 0;
+  for (const auto& c : chunk_partner) {
+    std::copy(c.begin(), c.end(), out.partner.begin() + static_cast<long>(pos));
+    pos += c.size();
+  }
+  out.spring.assign(out.partner.size(), Vec3{});
+  build_reverse(out);
+}
+
+void build_pair_list_brute_force(const std::vector<Vec3>& position,
+                                 const std::vector<double>& radius, double skin, PairList& out) {
+  const std::size_t n = position.size();
+  out.offset.assign(n + 1, 0);
+  out.partner.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double reach = radius[i] + radius[j] + skin;
+      if (norm2(position[j] - position[i]) < reach * reach)
+        out.partner.push_back(static_cast<std::uint32_t>(j));
+    }
+    out.offset[i + 1] = static_cast<std::uint32_t>(out.partner.size());
+  }
+  out.spring.assign(out.partner.size(), Vec3{});
+  build_reverse(out);
+}
+
+void transfer_springs(const PairList& old, const std::vector<std::uint32_t>& old_of_new,
+                      PairList& fresh) {
+  if (old.pairs() == 0) return;
+  const std::size_t n = fresh.particles();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t oi = old_of_new.empty() ? static_cast<std::uint32_t>(i) : old_of_new[i];
+    for (std::uint32_t k = fresh.offset[i]; k < fresh.offset[i + 1]; ++k) {
+      const std::uint32_t j = fresh.partner[k];
+      const std::uint32_t oj = old_of_new.empty() ? j : old_of_new[j];
+      const long ok = oi < oj ? old.find(oi, oj) : old.find(oj, oi);
+      if (ok < 0) continue;
+      // The spring is a vector in the world frame: the pair's orientation (i->j) is what the
+      // sign refers to. If the slot order flipped, the pair's "i" is the other particle now.
+      fresh.spring[k] = oi < oj ? old.spring[ok] : -old.spring[ok];
+    }
+  }
+}
+
+}  // namespace intrude

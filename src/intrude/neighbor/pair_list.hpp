@@ -1,0 +1,40 @@
+// Half Verlet list (pairs i < j within r_i + r_j + skin) in CSR form, with the tangential spring
+// of each pair stored beside it, and a reverse index so forces computed once per pair can be
+// summed per particle in a fixed order (results independent of the thread count).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "intrude/core/vec3.hpp"
+#include "intrude/neighbor/cell_grid.hpp"
+
+namespace intrude {
+
+struct PairList {
+  std::vector<std::uint32_t> offset;   // size N+1: pairs of i are [offset[i], offset[i+1])
+  std::vector<std::uint32_t> partner;  // j > i, ascending within each i
+  std::vector<Vec3> spring;            // tangential spring per pair, m (zero when not touching)
+  std::vector<std::uint32_t> reverse_offset;  // size N+1: entries where particle is the partner
+  std::vector<std::uint32_t> reverse_pair;    // pair indices, ascending
+
+  std::size_t pairs() const { return partner.size(); }
+  std::size_t particles() const { return offset.empty() ? 0 : offset.size() - 1; }
+  // Index of pair (i, j) with i < j, or -1.
+  long find(std::uint32_t i, std::uint32_t j) const;
+};
+
+// Builds the list from a grid built over the same positions; cell size >= 2 r_max + skin.
+void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
+                     const std::vector<double>& radius, double skin, PairList& out);
+
+// Brute-force O(N^2) reference, for tests.
+void build_pair_list_brute_force(const std::vector<Vec3>& position,
+                                 const std::vector<double>& radius, double skin, PairList& out);
+
+// Copies springs from `old` into `fresh`, matching pairs by identity. old_of_new[k] is the slot
+// the particle now in slot k had when `old` was built (identity if nothing was reordered).
+void transfer_springs(const PairList& old, const std::vector<std::uint32_t>& old_of_new,
+                      PairList& fresh);
+
+}  // namespace intrude

@@ -1,0 +1,231 @@
+// Bed preparation: container, random insertion, pour and settle, optional densification.
+#include "intrude/scene/bed.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "intrude/scene/measure.hpp"
+
+namespace intrude {
+
+double ParticleSpec::mean_volume() const {
+  if (!polydisperse()) return std::numbers::pi / 6.0 * diameter * diameter * diameter;
+  const double a = diameter_min, b = diameter_max;
+  if (b - a < 1e-15) return std::numbers::pi / 6.0 * a * a * a;
+  // <d^3> for d uniform on [a, b]
+  const double mean_d3 = (b * b * b * b - a * a * a * a) / (4.0 * (b - a));
+  return std::numbers::pi / 6.0 * mean_d3;
+}
+
+double rayleigh_time(const ParticleSpec& p) {
+  const double r = 0.5 * p.smallest_diameter();
+  const double shear_modulus = p.youngs_modulus / (2.0 * (1.0 + p.poisson_ratio));
+  return std::numbers::pi * r * std::sqrt(p.density / shear_modulus) /
+         (0.1631 * p.poisson_ratio + 0.8766);
+}
+
+World make_container(const RunConfig& cfg) {
+  World w;
+  const ParticleSpec& ps = cfg.particles;
+  w.materials.add({"particle", ps.density, ps.youngs_modulus, ps.poisson_ratio});
+  w.materials.add({"wall", 0.0, cfg.walls.youngs_modulus, cfg.walls.poisson_ratio});
+  const SurfaceMaterialSpec& im = cfg.intruders.material;
+  w.materials.add({"intruder", 0.0, im.youngs_modulus, im.poisson_ratio});
+  w.materials.set_interaction(kParticleMaterial, kParticleMaterial, ps.restitution, ps.friction);
+  w.materials.set_interaction(kParticleMaterial, kWallMaterial, cfg.walls.restitution,
+                              cfg.walls.friction);
+  w.materials.set_interaction(kParticleMaterial, kIntruderMaterial, im.restitution, im.friction);
+  // Bodies never touch each other; their pairs are defined only to keep the table complete.
+  w.materials.set_interaction(kWallMaterial, kWallMaterial, 1.0, 0.0);
+  w.materials.set_interaction(kWallMaterial, kIntruderMaterial, 1.0, 0.0);
+  w.materials.set_interaction(kIntruderMaterial, kIntruderMaterial, 1.0, 0.0);
+
+  const double lx = cfg.container.size_x, ly = cfg.container.size_y;
+  auto wall = [&](const char* name, Vec3 point, Vec3 normal) {
+    Body b;
+    b.name = name;
+    b.shape = Plane{point, normal};
+    b.material = kWallMaterial;
+    b.reference = point;
+    w.bodies.push_back(b);
+  };
+  wall("floor", {0, 0, 0}, {0, 0, 1});
+  wall("wall_x0", {0, 0, 0}, {1, 0, 0});
+  wall("wall_x1", {lx, 0, 0}, {-1, 0, 0});
+  wall("wall_y0", {0, 0, 0}, {0, 1, 0});
+  wall("wall_y1", {0, ly, 0}, {0, -1, 0});
+
+  w.settings.timestep = cfg.run.timestep;
+  w.settings.gravity = {0.0, 0.0, -9.81};
+  w.settings.skin = cfg.run.skin_over_d * ps.smallest_diameter();
+  return w;
+}
+
+std::uint64_t particle_count_for(const RunConfig& cfg) {
+  if (cfg.bed.particle_count > 0) return cfg.bed.particle_count;
+  const double phi =
+      cfg.bed.packing_fraction > 0.0 ? cfg.bed.packing_fraction : cfg.bed.pour_packing_fraction;
+  const double volume = cfg.container.size_x * cfg.container.size_y * cfg.container.fill_height;
+  return static_cast<std::uint64_t>(std::llround(phi * volume / cfg.particles.mean_volume()));
+}
+
+namespace {
+
+// Uniform double in [0, 1) from the top 53 bits: identical on every platform for one seed.
+double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+}  // namespace
+
+void insert_particles(World& world, const RunConfig& cfg, std::uint64_t count) {
+  const ParticleSpec& ps = cfg.particles;
+  const double lx = cfg.container.size_x, ly = cfg.container.size_y;
+  const double rmax = 0.5 * ps.largest_diameter();
+  const double area = (lx - 2 * rmax) * (ly - 2 * rmax);
+  double column = count * ps.mean_volume() / (area * cfg.bed.insertion_packing_fraction);
+  std::mt19937_64 rng(cfg.bed.seed);
+
+  // Hash grid of inserted spheres for the overlap test; cell = largest diameter.
+  const double h = 2.0 * rmax;
+  const auto nx = static_cast<long>(std::ceil(lx / h)) + 1;
+  const auto ny = static_cast<long>(std::ceil(ly / h)) + 1;
+  std::unordered_map<long, std::vector<std::uint32_t>> cells;
+  auto key = [&](long cx, long cy, long cz) { return (cz * ny + cy) * nx + cx; };
+  std::vector<Vec3> placed;
+  std::vector<double> placed_r;
+  placed.reserve(count);
+  placed_r.reserve(count);
+  const int kAttempts = 200;
+  while (placed.size() < count) {
+    const double r = ps.polydisperse()
+                         ? 0.5 * (ps.diameter_min + (ps.diameter_max - ps.diameter_min) *
+                                                        uniform01(rng))
+                         : 0.5 * ps.diameter;
+    bool ok = false;
+    Vec3 x;
+    for (int attempt = 0; attempt < kAttempts && !ok; ++attempt) {
+      x = {r + (lx - 2 * r) * uniform01(rng), r + (ly - 2 * r) * uniform01(rng),
+           r + column * uniform01(rng)};
+      const long cx = static_cast<long>(x.x / h), cy = static_cast<long>(x.y / h),
+                 cz = static_cast<long>(x.z / h);
+      ok = true;
+      for (long dz = -1; dz <= 1 && ok; ++dz)
+        for (long dy = -1; dy <= 1 && ok; ++dy)
+          for (long dx = -1; dx <= 1 && ok; ++dx) {
+            const auto it = cells.find(key(cx + dx, cy + dy, cz + dz));
+            if (it == cells.end()) continue;
+            for (std::uint32_t k : it->second) {
+              const double reach = r + placed_r[k];
+              if (norm2(placed[k] - x) < reach * reach) {
+                ok = false;
+                break;
+              }
+            }
+          }
+    }
+    if (!ok) {
+      column *= 1.05;  // the column is too dense for random insertion: make it taller
+      continue;
+    }
+    cells[key(static_cast<long>(x.x / h), static_cast<long>(x.y / h), static_cast<long>(x.z / h))]
+        .push_back(static_cast<std::uint32_t>(placed.size()));
+    placed.push_back(x);
+    placed_r.push_back(r);
+  }
+  for (std::size_t k = 0; k < placed.size(); ++k)
+    world.particles.add(placed[k], {}, {}, placed_r[k], ps.density, kParticleMaterial);
+}
+
+double settling_energy_ratio(const World& world, const RunConfig& cfg) {
+  const std::size_t n = world.particles.size();
+  if (n == 0) return 0.0;
+  const double d = cfg.particles.mean_diameter();
+  const double m = cfg.particles.density * cfg.particles.mean_volume();
+  return world.kinetic_energy() / static_cast<double>(n) / (m * 9.81 * d);
+}
+
+namespace {
+
+// Steps until the settling criterion holds (after at least min_time); returns steps taken.
+std::uint64_t settle(World& world, const RunConfig& cfg, double min_time, const char* phase,
+                     const ProgressFn& progress, std::chrono::steady_clock::time_point t_start,
+                     double& ratio) {
+  const double dt = cfg.run.timestep;
+  const auto check_steps =
+      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(cfg.bed.settle_check_interval / dt));
+  const double t0 = world.time();
+  const std::uint64_t s0 = world.steps_done();
+  for (;;) {
+    world.run(check_steps);
+    const double t = world.time() - t0;
+    ratio = settling_energy_ratio(world, cfg);
+    if (progress) {
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      // Progress estimate: time toward min_time, then log10 of the energy toward the target.
+      double frac = std::min(1.0, t / std::max(min_time, 1e-9));
+      if (t >= min_time && ratio > cfg.bed.settle_energy_ratio)
+        frac = 0.9;
+      progress({phase, frac, world.time(), 0.0,
+                elapsed > 0 ? world.particles.size() * double(world.steps_done()) / elapsed : 0.0,
+                elapsed});
+    }
+    if (t >= min_time && ratio < cfg.bed.settle_energy_ratio) break;
+    if (t > cfg.bed.max_settle_time)
+      throw std::runtime_error(
+          "bed did not settle within bed.max_settle_time = " + std::to_string(cfg.bed.max_settle_time) +
+          " s (kinetic energy ratio " + std::to_string(ratio) + " > bed.settle_energy_ratio = " +
+          std::to_string(cfg.bed.settle_energy_ratio) + ")");
+  }
+  return world.steps_done() - s0;
+}
+
+}  // namespace
+
+BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progress) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const std::uint64_t n = particle_count_for(cfg);
+  insert_particles(world, cfg, n);
+  double ztop = 0.0;
+  for (const Vec3& x : world.particles.position) ztop = std::max(ztop, x.z);
+  // Grains need at least the free-fall time from the top of the column to land.
+  const double fall_time = std::sqrt(2.0 * ztop / 9.81);
+
+  const bool densify = cfg.bed.packing_fraction > 0.0;
+  BedStats stats;
+  double ratio = 0.0;
+  world.setup();
+  if (densify) {
+    // Densification: settle with reduced friction (grains slide into denser random packings),
+    // then restore the real friction and settle again.
+    world.materials.set_interaction(kParticleMaterial, kParticleMaterial,
+                                    cfg.particles.restitution, cfg.bed.densify_friction);
+    world.materials.set_interaction(kParticleMaterial, kWallMaterial, cfg.walls.restitution,
+                                    cfg.bed.densify_friction);
+    stats.steps += settle(world, cfg, 1.5 * fall_time, "densify", progress, t_start, ratio);
+    world.materials.set_interaction(kParticleMaterial, kParticleMaterial,
+                                    cfg.particles.restitution, cfg.particles.friction);
+    world.materials.set_interaction(kParticleMaterial, kWallMaterial, cfg.walls.restitution,
+                                    cfg.walls.friction);
+    stats.steps += settle(world, cfg, 0.02, "settle", progress, t_start, ratio);
+  } else {
+    stats.steps += settle(world, cfg, 1.5 * fall_time, "pour", progress, t_start, ratio);
+  }
+  stats.simulated_time = world.time();
+  stats.wall_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  stats.energy_ratio = ratio;
+  const BedMeasurement m =
+      measure_bed(world.particles, cfg.container, cfg.particles.mean_diameter(),
+                  cfg.bed.wall_margin_over_d * cfg.particles.mean_diameter());
+  stats.packing_fraction = m.packing_fraction;
+  stats.surface_height = m.surface_height;
+  stats.particles = world.particles.size();
+  stats.stage_times = world.stage_times();
+  return stats;
+}
+
+}  // namespace intrude

@@ -1,0 +1,57 @@
+// Bed preparation as in Pravin et al. 2021 Sec. II.A: grains inserted at random without overlap
+// in a loose column inside the container, falling and settling under gravity until the kinetic
+// energy is near zero; optionally densified to a target packing fraction by settling with
+// reduced friction first and then restoring it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+
+#include "intrude/scene/specs.hpp"
+#include "intrude/sim/world.hpp"
+
+namespace intrude {
+
+// Material slots every `intrude run` world uses.
+inline constexpr std::uint32_t kParticleMaterial = 0;
+inline constexpr std::uint32_t kWallMaterial = 1;
+inline constexpr std::uint32_t kIntruderMaterial = 2;
+
+struct Progress {
+  const char* phase;
+  double fraction;            // 0..1 of the phase (estimate)
+  double simulated_time;      // s
+  double depth;               // m (intrusion only)
+  double particle_steps_per_second;
+  double elapsed_seconds;
+};
+using ProgressFn = std::function<void(const Progress&)>;
+
+struct BedStats {
+  std::uint64_t steps = 0;
+  double simulated_time = 0.0;    // s
+  double wall_time = 0.0;         // s
+  double energy_ratio = 0.0;      // mean KE / (m g d) at the end
+  double packing_fraction = 0.0;  // away from walls and surface
+  double surface_height = 0.0;    // m
+  std::size_t particles = 0;
+  StageTimes stage_times;
+};
+
+// An empty container: materials, the five walls (floor and four sides) and world settings.
+World make_container(const RunConfig& cfg);
+
+// Number of grains that fill the container to fill_height at the expected packing fraction.
+std::uint64_t particle_count_for(const RunConfig& cfg);
+
+// Random sequential insertion without overlap in x in [r, Lx-r], y in [r, Ly-r], z from the
+// floor up to the height that gives bed.insertion_packing_fraction. Deterministic in bed.seed.
+void insert_particles(World& world, const RunConfig& cfg, std::uint64_t count);
+
+// Inserts, pours and settles; returns what was measured.
+BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progress);
+
+// Mean kinetic energy per grain over m g d of the mean grain (the settling criterion).
+double settling_energy_ratio(const World& world, const RunConfig& cfg);
+
+}  // namespace intrude

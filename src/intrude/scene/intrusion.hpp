@@ -1,0 +1,43 @@
+// Intrusion (Pravin et al. 2021 Sec. II.A): two parallel rods, a gap s apart (edge to edge along
+// y), centred in the container, start just above the highest grain beneath them and are pushed
+// down at U0 to z_f below the free surface; the grains' force on each rod is recorded and the
+// work W = integral of F_z over depth from the free surface to z_f is accumulated every step.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <vector>
+
+#include "intrude/scene/bed.hpp"
+
+namespace intrude {
+
+struct ForceSample {
+  double time;               // s since the start of the intrusion
+  double depth;              // m below the free surface (positive down) of the rods' bottom
+  double fz_total;           // N, grains on both rods, z up
+  std::array<Vec3, 2> rod;   // N, grains on each rod
+};
+using SampleFn = std::function<void(const ForceSample&)>;
+
+struct IntrusionResult {
+  double work = 0.0;               // J, depth 0 .. z_f
+  double work_above_surface = 0.0; // J, while the rods' bottom is above the free surface
+  double start_bottom_z = 0.0;     // m, the rods' bottom at the start
+  double final_depth = 0.0;        // m
+  double peak_force = 0.0;         // N, largest fz_total
+  std::uint64_t steps = 0;
+  double wall_time = 0.0;          // s
+  StageTimes stage_times;          // of the intrusion alone
+};
+
+// Adds the two rods to a settled-bed world (bodies 5 and 6). Returns the rods' bottom height.
+double add_rods(World& world, const RunConfig& cfg);
+
+// Rod centre positions (x, y) for a config: {x, y0, y1}.
+std::array<double, 3> rod_centres(const RunConfig& cfg);
+
+IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface_height,
+                              const SampleFn& on_sample, const ProgressFn& progress);
+
+}  // namespace intrude

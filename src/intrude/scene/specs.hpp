@@ -1,0 +1,91 @@
+// Plain descriptions of what `intrude run` simulates: particles, container, walls, intruders,
+// bed preparation and run control. Defaults reproduce Pravin et al. 2021 (Table I, Sec. II.A).
+// io/config.cpp fills these from TOML and validates them; scene/ turns them into a World.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace intrude {
+
+struct ParticleSpec {
+  double diameter = 2e-3;        // m (monodisperse)
+  double diameter_min = 0.0;     // m; with diameter_max: uniform distribution of diameters
+  double diameter_max = 0.0;     // m
+  double density = 1100.0;       // kg/m^3
+  double youngs_modulus = 5e6;   // Pa
+  double poisson_ratio = 0.3;
+  double restitution = 0.2;      // particle-particle
+  double friction = 0.5;         // particle-particle
+
+  bool polydisperse() const { return diameter_max > 0.0; }
+  double mean_diameter() const {
+    return polydisperse() ? 0.5 * (diameter_min + diameter_max) : diameter;
+  }
+  double smallest_diameter() const { return polydisperse() ? diameter_min : diameter; }
+  double largest_diameter() const { return polydisperse() ? diameter_max : diameter; }
+  double mean_volume() const;  // m^3, of the diameter distribution
+};
+
+struct ContainerSpec {
+  double size_x = 0.25;       // m
+  double size_y = 0.25;       // m
+  double fill_height = 0.10;  // m
+};
+
+struct SurfaceMaterialSpec {  // walls or intruders (bodies of infinite mass and radius)
+  double youngs_modulus = 5e6;
+  double poisson_ratio = 0.3;
+  double restitution = 0.2;   // with particles
+  double friction = 0.5;      // with particles
+};
+
+enum class IntruderShape { kSquare, kCylinder };
+
+struct IntruderSpec {
+  IntruderShape shape = IntruderShape::kSquare;
+  double width = 5e-3;            // m, side of the square or diameter of the cylinder
+  double length = 0.05;           // m, along x
+  double gap = 6e-3;              // m, edge to edge along y (resolved from gap_over_d)
+  double speed = 1.0;             // m/s, downwards
+  double depth = 0.08;            // m below the free surface
+  double start_clearance = 0.5e-3;  // m between the highest grain under the rods and their bottom
+  SurfaceMaterialSpec material;
+};
+
+struct BedSpec {
+  std::uint64_t seed = 1;
+  double packing_fraction = 0.0;        // target; 0 = plain pour with the particles' friction
+  double pour_packing_fraction = 0.60;  // expected for a plain pour: sets the particle count
+  std::uint64_t particle_count = 0;     // 0: from fill height and the packing fraction above
+  double insertion_packing_fraction = 0.30;  // of the random loose packing grains fall from
+  double settle_energy_ratio = 1e-4;    // settled when mean KE per grain < this * m g d
+  double settle_check_interval = 2e-3;  // s of simulated time between checks
+  double max_settle_time = 5.0;         // s; beyond it preparation fails
+  double densify_friction = 0.05;       // particle friction while densifying to packing_fraction
+  double wall_margin_over_d = 3.0;      // packing fraction measured this far from walls/surface
+  bool cache = true;
+  std::string cache_dir;                // "" = $XDG_CACHE_HOME/intrude/beds or ~/.cache/...
+};
+
+struct RunSpec {
+  double timestep = 5e-6;             // s
+  int threads = 0;                    // 0 = all cores
+  int output_every = 10;              // steps between force.csv rows
+  double skin_over_d = 0.25;          // Verlet skin in smallest diameters
+  double max_timestep_fraction = 0.2; // of the Rayleigh time
+};
+
+struct RunConfig {
+  ParticleSpec particles;
+  ContainerSpec container;
+  SurfaceMaterialSpec walls;
+  IntruderSpec intruders;
+  BedSpec bed;
+  RunSpec run;
+};
+
+// Rayleigh time of the smallest particle, T_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766).
+double rayleigh_time(const ParticleSpec& p);
+
+}  // namespace intrude

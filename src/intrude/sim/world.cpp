@@ -1,0 +1,427 @@
+// The step loop: stage functions for kicks, drift, neighbour rebuild and contact forces.
+// Forces are computed once per contact into per-contact arrays, then summed per particle in a
+// fixed order, so results do not depend on the number of OpenMP threads.
+#include "intrude/sim/world.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <istream>
+#include <limits>
+#include <ostream>
+#include <stdexcept>
+
+namespace intrude {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void half_kick(Particles& p, double half_dt) {
+  const std::size_t n = p.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    p.velocity[i] += (half_dt * p.inv_mass[i]) * p.force[i];
+    p.angular_velocity[i] += (half_dt * p.inv_inertia[i]) * p.torque[i];
+  }
+}
+
+// x += dt v; returns the largest squared displacement since the last rebuild.
+double drift(Particles& p, const std::vector<Vec3>& at_build, double dt) {
+  const std::size_t n = p.size();
+  double max2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max2)
+  for (std::size_t i = 0; i < n; ++i) {
+    p.position[i] += dt * p.velocity[i];
+    max2 = std::max(max2, norm2(p.position[i] - at_build[i]));
+  }
+  return max2;
+}
+
+}  // namespace
+
+void World::setup() {
+  if (settings.skin <= 0.0) {
+    double dmin = std::numeric_limits<double>::max();
+    for (double r : particles.radius) dmin = std::min(dmin, 2.0 * r);
+    settings.skin = particles.size() ? 0.25 * dmin : 1e-3;
+  }
+  rebuild();
+  compute_forces(0.0);
+  ready_ = true;
+}
+
+void World::add_body(Body body) {
+  bodies.push_back(std::move(body));
+  if (ready_) rebuild();
+}
+
+void World::step() {
+  if (!ready_) setup();
+  const double dt = settings.timestep;
+  auto t0 = Clock::now();
+  half_kick(particles, 0.5 * dt);
+  max_displacement2_ = drift(particles, position_at_build_, dt);
+  double max_body_move = 0.0;
+  for (Body& b : bodies) {
+    if (b.velocity == Vec3{}) continue;
+    const Vec3 dx = dt * b.velocity;
+    translate(b.shape, dx);
+    b.reference += dx;
+    b.moved_since_build += norm(dx);
+    max_body_move = std::max(max_body_move, b.moved_since_build);
+  }
+  time_ += dt;
+  ++steps_;
+  times_.integrate += seconds_since(t0);
+
+  const double half_skin = 0.5 * settings.skin;
+  if (max_displacement2_ > half_skin * half_skin || max_body_move > half_skin) rebuild();
+  compute_forces(dt);
+
+  t0 = Clock::now();
+  half_kick(particles, 0.5 * dt);
+  times_.integrate += seconds_since(t0);
+}
+
+void World::rebuild() {
+  const auto t0 = Clock::now();
+  double rmax = 0.0;
+  for (double r : particles.radius) rmax = std::max(rmax, r);
+  const double cell = 2.0 * rmax + settings.skin;
+  grid_.build(particles.position, cell);
+
+  std::vector<std::uint32_t> old_of_new;
+  const bool sort_now = settings.sort_every_rebuilds > 0 &&
+                        rebuilds_ % static_cast<std::uint64_t>(settings.sort_every_rebuilds) == 0;
+  if (sort_now) {
+    old_of_new = grid_.cell_particles();  // slots in cell order: neighbours close in memory
+    particles.permute(old_of_new);
+    grid_.build(particles.position, cell);
+  }
+
+  PairList fresh;
+  build_pair_list(grid_, particles.position, particles.radius, settings.skin, fresh);
+  transfer_springs(pairs_, old_of_new, fresh);
+  pairs_ = std::move(fresh);
+
+  BoundaryList fresh_boundary;
+  build_boundary_list(fresh_boundary);
+  for (std::size_t e = 0; e < fresh_boundary.size(); ++e) {
+    const std::uint32_t p = fresh_boundary.particle[e];
+    const std::uint32_t op = old_of_new.empty() ? p : old_of_new[p];
+    const long k = boundary_.find(op, fresh_boundary.body[e]);
+    if (k >= 0) fresh_boundary.spring[e] = boundary_.spring[static_cast<std::size_t>(k)];
+  }
+  boundary_ = std::move(fresh_boundary);
+
+  position_at_build_ = particles.position;
+  for (Body& b : bodies) b.moved_since_build = 0.0;
+  pair_force_.assign(pairs_.pairs(), Vec3{});
+  pair_torque_i_.assign(pairs_.pairs(), Vec3{});
+  pair_torque_j_.assign(pairs_.pairs(), Vec3{});
+  boundary_force_.assign(boundary_.size(), Vec3{});
+  boundary_torque_.assign(boundary_.size(), Vec3{});
+  boundary_body_torque_.assign(boundary_.size(), Vec3{});
+  ++rebuilds_;
+  times_.neighbor += seconds_since(t0);
+}
+
+void World::build_boundary_list(BoundaryList& out) const {
+  const std::size_t n = particles.size();
+  const std::size_t nb = bodies.size();
+  // Per particle, the bodies within reach; particles ascend, so the list is sorted.
+  std::vector<std::uint32_t> flags(n * nb, 0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double reach = particles.radius[i] + settings.skin;
+    for (std::size_t b = 0; b < nb; ++b)
+      flags[i * nb + b] = closest_point(bodies[b].shape, particles.position[i]).distance < reach;
+  }
+  out = {};
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t b = 0; b < nb; ++b)
+      if (flags[i * nb + b]) {
+        out.particle.push_back(static_cast<std::uint32_t>(i));
+        out.body.push_back(static_cast<std::uint32_t>(b));
+      }
+  out.spring.assign(out.particle.size(), Vec3{});
+}
+
+void World::compute_forces(double spring_dt) {
+  auto t0 = Clock::now();
+  const double dt = spring_dt;
+  const std::size_t n = particles.size();
+  const auto& x = particles.position;
+  const auto& v = particles.velocity;
+  const auto& w = particles.angular_velocity;
+  const auto& rad = particles.radius;
+  const auto& mass = particles.mass;
+  const auto& mat = particles.material;
+
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = pairs_.offset[i]; k < pairs_.offset[i + 1]; ++k) {
+      const std::uint32_t j = pairs_.partner[k];
+      const Vec3 d = x[i] - x[j];
+      const double r2 = norm2(d);
+      const double rsum = rad[i] + rad[j];
+      if (r2 >= rsum * rsum) {
+        pairs_.spring[k] = {};
+        pair_force_[k] = pair_torque_i_[k] = pair_torque_j_[k] = {};
+        continue;
+      }
+      const double r = std::sqrt(r2);
+      const double rinv = 1.0 / r;
+      ContactGeometry g;
+      g.normal = rinv * d;
+      g.overlap = rsum - r;
+      g.effective_radius = rad[i] * rad[j] / rsum;
+      g.effective_mass = mass[i] * mass[j] / (mass[i] + mass[j]);
+      g.lever_i = rad[i] - 0.5 * g.overlap;
+      g.lever_j = rad[j] - 0.5 * g.overlap;
+      const ContactKinematics kin{v[i] - v[j], w[i], w[j]};
+      const ContactForce cf =
+          hertz_history(materials.pair(mat[i], mat[j]), g, kin, pairs_.spring[k], dt);
+      pair_force_[k] = cf.force_i;
+      pair_torque_i_[k] = cf.torque_i;
+      pair_torque_j_[k] = cf.torque_j;
+    }
+  }
+
+  const Vec3 gravity = settings.gravity;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 f = mass[i] * gravity;
+    Vec3 t{};
+    for (std::uint32_t k = pairs_.offset[i]; k < pairs_.offset[i + 1]; ++k) {
+      f += pair_force_[k];
+      t += pair_torque_i_[k];
+    }
+    for (std::uint32_t r = pairs_.reverse_offset[i]; r < pairs_.reverse_offset[i + 1]; ++r) {
+      const std::uint32_t k = pairs_.reverse_pair[r];
+      f -= pair_force_[k];
+      t += pair_torque_j_[k];
+    }
+    particles.force[i] = f;
+    particles.torque[i] = t;
+  }
+  times_.pair += seconds_since(t0);
+
+  t0 = Clock::now();
+  const std::size_t ne = boundary_.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t e = 0; e < ne; ++e) {
+    const std::uint32_t p = boundary_.particle[e];
+    const Body& body = bodies[boundary_.body[e]];
+    const SurfacePoint sp = closest_point(body.shape, x[p]);
+    const double overlap = rad[p] - sp.distance;
+    if (overlap <= 0.0) {
+      boundary_.spring[e] = {};
+      boundary_force_[e] = boundary_torque_[e] = boundary_body_torque_[e] = {};
+      continue;
+    }
+    ContactGeometry g;
+    g.normal = sp.normal;
+    g.overlap = overlap;
+    g.effective_radius = rad[p];  // body of infinite radius and mass
+    g.effective_mass = mass[p];
+    g.lever_i = rad[p] - 0.5 * overlap;
+    g.lever_j = 0.0;  // bodies do not rotate
+    const ContactKinematics kin{v[p] - body.velocity, w[p], Vec3{}};
+    const ContactForce cf =
+        hertz_history(materials.pair(mat[p], body.material), g, kin, boundary_.spring[e], dt);
+    boundary_force_[e] = cf.force_i;
+    boundary_torque_[e] = cf.torque_i;
+    const Vec3 contact_point = x[p] - g.lever_i * g.normal;
+    boundary_body_torque_[e] = cross(contact_point - body.reference, -cf.force_i);
+  }
+  for (Body& b : bodies) b.force = b.torque = {};
+  for (std::size_t e = 0; e < ne; ++e) {
+    const std::uint32_t p = boundary_.particle[e];
+    particles.force[p] += boundary_force_[e];
+    particles.torque[p] += boundary_torque_[e];
+    Body& b = bodies[boundary_.body[e]];
+    b.force -= boundary_force_[e];
+    b.torque += boundary_body_torque_[e];
+  }
+  times_.boundary += seconds_since(t0);
+}
+
+double World::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    e += 0.5 * particles.mass[i] * norm2(particles.velocity[i]);
+    e += 0.5 / particles.inv_inertia[i] * norm2(particles.angular_velocity[i]);
+  }
+  return e;
+}
+
+namespace {
+
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ull;
+  void bytes(const void* data, std::size_t len) {
+    const auto* c = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < len; ++i) {
+      h ^= c[i];
+      h *= 1099511628211ull;
+    }
+  }
+  template <class T>
+  void vec(const std::vector<T>& a) {
+    bytes(a.data(), a.size() * sizeof(T));
+  }
+};
+
+template <class T>
+void write_pod(std::ostream& out, const T& v) {
+  out.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <class T>
+void read_pod(std::istream& in, T& v) {
+  in.read(reinterpret_cast<char*>(&v), sizeof(T));
+  if (!in) throw std::runtime_error("checkpoint is truncated");
+}
+template <class T>
+void write_vec(std::ostream& out, const std::vector<T>& a) {
+  const std::uint64_t n = a.size();
+  write_pod(out, n);
+  out.write(reinterpret_cast<const char*>(a.data()), static_cast<std::streamsize>(n * sizeof(T)));
+}
+template <class T>
+void read_vec(std::istream& in, std::vector<T>& a) {
+  std::uint64_t n = 0;
+  read_pod(in, n);
+  if (n > (1ull << 34)) throw std::runtime_error("checkpoint is corrupt (array size)");
+  a.resize(n);
+  in.read(reinterpret_cast<char*>(a.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  if (!in) throw std::runtime_error("checkpoint is truncated");
+}
+
+constexpr std::uint64_t kCheckpointMagic = 0x31304b4350524e49ull;  // "INRPCK01"
+
+}  // namespace
+
+std::uint64_t World::state_checksum() const {
+  Fnv f;
+  f.vec(particles.position);
+  f.vec(particles.velocity);
+  f.vec(particles.angular_velocity);
+  f.vec(particles.force);
+  f.vec(particles.torque);
+  f.vec(particles.id);
+  f.vec(pairs_.partner);
+  f.vec(pairs_.spring);
+  f.vec(boundary_.spring);
+  for (const Body& b : bodies) {
+    f.bytes(&b.force, sizeof(Vec3));
+    f.bytes(&b.reference, sizeof(Vec3));
+  }
+  f.bytes(&time_, sizeof(time_));
+  return f.h;
+}
+
+void World::save(std::ostream& out) const {
+  write_pod(out, kCheckpointMagic);
+  write_pod(out, time_);
+  write_pod(out, steps_);
+  write_pod(out, rebuilds_);
+  write_pod(out, settings.timestep);
+  write_pod(out, settings.gravity);
+  write_pod(out, settings.skin);
+  write_pod(out, settings.sort_every_rebuilds);
+  const Particles& p = particles;
+  write_vec(out, p.position);
+  write_vec(out, p.velocity);
+  write_vec(out, p.angular_velocity);
+  write_vec(out, p.force);
+  write_vec(out, p.torque);
+  write_vec(out, p.radius);
+  write_vec(out, p.mass);
+  write_vec(out, p.inv_mass);
+  write_vec(out, p.inv_inertia);
+  write_vec(out, p.material);
+  write_vec(out, p.id);
+  write_vec(out, pairs_.offset);
+  write_vec(out, pairs_.partner);
+  write_vec(out, pairs_.spring);
+  write_vec(out, pairs_.reverse_offset);
+  write_vec(out, pairs_.reverse_pair);
+  write_vec(out, boundary_.particle);
+  write_vec(out, boundary_.body);
+  write_vec(out, boundary_.spring);
+  write_vec(out, position_at_build_);
+  const std::uint64_t nb = bodies.size();
+  write_pod(out, nb);
+  for (const Body& b : bodies) {
+    write_pod(out, b.reference);
+    write_pod(out, b.velocity);
+    write_pod(out, b.force);
+    write_pod(out, b.torque);
+    write_pod(out, b.moved_since_build);
+  }
+}
+
+void World::load(std::istream& in) {
+  std::uint64_t magic = 0;
+  read_pod(in, magic);
+  if (magic != kCheckpointMagic) throw std::runtime_error("not an intrude checkpoint");
+  read_pod(in, time_);
+  read_pod(in, steps_);
+  read_pod(in, rebuilds_);
+  read_pod(in, settings.timestep);
+  read_pod(in, settings.gravity);
+  read_pod(in, settings.skin);
+  read_pod(in, settings.sort_every_rebuilds);
+  Particles& p = particles;
+  read_vec(in, p.position);
+  read_vec(in, p.velocity);
+  read_vec(in, p.angular_velocity);
+  read_vec(in, p.force);
+  read_vec(in, p.torque);
+  read_vec(in, p.radius);
+  read_vec(in, p.mass);
+  read_vec(in, p.inv_mass);
+  read_vec(in, p.inv_inertia);
+  read_vec(in, p.material);
+  read_vec(in, p.id);
+  read_vec(in, pairs_.offset);
+  read_vec(in, pairs_.partner);
+  read_vec(in, pairs_.spring);
+  read_vec(in, pairs_.reverse_offset);
+  read_vec(in, pairs_.reverse_pair);
+  read_vec(in, boundary_.particle);
+  read_vec(in, boundary_.body);
+  read_vec(in, boundary_.spring);
+  read_vec(in, position_at_build_);
+  std::uint64_t nb = 0;
+  read_pod(in, nb);
+  if (nb != bodies.size())
+    throw std::runtime_error("checkpoint has " + std::to_string(nb) + " bodies, the scene has " +
+                             std::to_string(bodies.size()));
+  for (Body& b : bodies) {
+    Vec3 reference;
+    read_pod(in, reference);
+    translate(b.shape, reference - b.reference);
+    b.reference = reference;
+    read_pod(in, b.velocity);
+    read_pod(in, b.force);
+    read_pod(in, b.torque);
+    read_pod(in, b.moved_since_build);
+  }
+  pair_force_.assign(pairs_.pairs(), Vec3{});
+  pair_torque_i_.assign(pairs_.pairs(), Vec3{});
+  pair_torque_j_.assign(pairs_.pairs(), Vec3{});
+  boundary_force_.assign(boundary_.size(), Vec3{});
+  boundary_torque_.assign(boundary_.size(), Vec3{});
+  boundary_body_torque_.assign(boundary_.size(), Vec3{});
+  ready_ = true;
+}
+
+}  // namespace intrude

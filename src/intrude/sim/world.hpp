@@ -1,0 +1,92 @@
+// World: everything that evolves in a DEM simulation (particles, boundary bodies, contact
+// history, neighbour lists) and the velocity-Verlet step loop in the stage order of LIGGGHTS
+// `run_style verlet` + `fix nve/sphere`: half kick + drift, rebuild if needed, forces, half kick.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <iosfwd>
+#include <vector>
+
+#include "intrude/boundary/body.hpp"
+#include "intrude/contact/hertz_history.hpp"
+#include "intrude/core/material.hpp"
+#include "intrude/core/particles.hpp"
+#include "intrude/neighbor/cell_grid.hpp"
+#include "intrude/neighbor/pair_list.hpp"
+
+namespace intrude {
+
+struct WorldSettings {
+  double timestep = 5e-6;           // s
+  Vec3 gravity{0.0, 0.0, -9.81};    // m/s^2
+  double skin = 0.0;                // Verlet skin, m (0: 0.25 * smallest diameter, set at setup)
+  int sort_every_rebuilds = 20;     // spatial sort of particle slots every N rebuilds (0: never)
+};
+
+// Wall-clock seconds spent per stage, accumulated (the LIGGGHTS Pair/Neigh/Modify breakdown).
+struct StageTimes {
+  double neighbor = 0.0;     // grid, lists, sorting, history transfer
+  double pair = 0.0;         // particle-particle contacts and their reduction
+  double boundary = 0.0;     // wall and intruder contacts
+  double integrate = 0.0;    // kicks and drift
+};
+
+class World {
+ public:
+  Particles particles;
+  MaterialTable materials;
+  std::vector<Body> bodies;
+  WorldSettings settings;
+
+  // Builds lists and computes the initial forces; call once before stepping (and after any
+  // change of particles or bodies made from outside).
+  void setup();
+  void step();
+  // Adds a body to a running world (e.g. intruders placed above a loaded bed); the lists are
+  // rebuilt at once and contact history is kept.
+  void add_body(Body body);
+  void run(std::uint64_t steps) {
+    for (std::uint64_t s = 0; s < steps; ++s) step();
+  }
+
+  double time() const { return time_; }
+  std::uint64_t steps_done() const { return steps_; }
+  std::uint64_t rebuilds() const { return rebuilds_; }
+  const PairList& pair_list() const { return pairs_; }
+  const BoundaryList& boundary_list() const { return boundary_; }
+  const StageTimes& stage_times() const { return times_; }
+  // Per-pair force on the first particle of each pair from the last force pass.
+  const std::vector<Vec3>& pair_forces() const { return pair_force_; }
+  const std::vector<Vec3>& boundary_forces() const { return boundary_force_; }
+
+  double kinetic_energy() const;  // translational + rotational, J (fixed summation order)
+  std::uint64_t state_checksum() const;  // FNV-1a over every evolving array
+
+  // Binary checkpoint of the full state (particles, bodies, time, lists with contact history);
+  // a run restored from it continues bit for bit as if it had not stopped.
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
+
+ private:
+  void rebuild();
+  // spring_dt: time over which tangential springs advance (0 in the setup pass, as LIGGGHTS).
+  void compute_forces(double spring_dt);
+  void build_boundary_list(BoundaryList& out) const;
+
+  double time_ = 0.0;
+  std::uint64_t steps_ = 0;
+  std::uint64_t rebuilds_ = 0;
+  bool ready_ = false;
+  double max_displacement2_ = 0.0;
+
+  CellGrid grid_;
+  PairList pairs_;
+  BoundaryList boundary_;
+  std::vector<Vec3> position_at_build_;
+  std::vector<Vec3> pair_force_, pair_torque_i_, pair_torque_j_;
+  std::vector<Vec3> boundary_force_, boundary_torque_, boundary_body_torque_;
+  StageTimes times_;
+};
+
+}  // namespace intrude

@@ -1,0 +1,10 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(intrude_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE intrude_io GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE INTRUDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                             INTRUDE_BINARY="$<TARGET_FILE:intrude>")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
