@@ -8,3 +8,7 @@ function(intrude_test name label)
                              INTRUDE_BINARY="$<TARGET_FILE:intrude>")
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
+
+intrude_test(hertz_collision_test physics physics/hertz_collision_test.cpp)
+intrude_test(shapes_test unit unit/shapes_test.cpp)
+intrude_test(neighbor_test unit unit/neighbor_test.cpp)

@@ -1,0 +1,108 @@
+// Verlet lists against an O(N^2) brute force, and tangential history across rebuilds and
+// spatial re-sorting of particle slots.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <set>
+
+#include "../support/scenes.hpp"
+#include "intrude/neighbor/pair_list.hpp"
+
+namespace intrude {
+namespace {
+
+std::set<std::pair<std::uint32_t, std::uint32_t>> pairs_of(const PairList& l) {
+  std::set<std::pair<std::uint32_t, std::uint32_t>> s;
+  for (std::uint32_t i = 0; i + 1 < l.offset.size(); ++i)
+    for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) s.insert({i, l.partner[k]});
+  return s;
+}
+
+TEST(PairList, MatchesBruteForceForPolydisperseParticles) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 0.02), ur(0.0004, 0.0012);
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  for (int i = 0; i < 1500; ++i) {
+    x.push_back({u(rng), u(rng), 2.0 * u(rng)});
+    r.push_back(ur(rng));
+  }
+  const double skin = 0.0003;
+  CellGrid grid;
+  grid.build(x, 2 * 0.0012 + skin);
+  PairList cells, brute;
+  build_pair_list(grid, x, r, skin, cells);
+  build_pair_list_brute_force(x, r, skin, brute);
+  EXPECT_GT(brute.pairs(), 1000u);
+  EXPECT_EQ(pairs_of(cells), pairs_of(brute));
+  // Reverse index: every pair appears once under its partner.
+  std::size_t rev = 0;
+  for (std::uint32_t j = 0; j < x.size(); ++j)
+    for (std::uint32_t q = cells.reverse_offset[j]; q < cells.reverse_offset[j + 1]; ++q) {
+      EXPECT_EQ(cells.partner[cells.reverse_pair[q]], j);
+      ++rev;
+    }
+  EXPECT_EQ(rev, cells.pairs());
+}
+
+TEST(PairList, SpringsFollowPairsThroughAPermutation) {
+  std::vector<Vec3> x{{0, 0, 0}, {0.001, 0, 0}, {0.002, 0, 0}};
+  std::vector<double> r{0.0006, 0.0006, 0.0006};
+  PairList old;
+  build_pair_list_brute_force(x, r, 0.0, old);
+  ASSERT_EQ(old.pairs(), 2u);  // (0,1) and (1,2)
+  old.spring[old.find(0, 1)] = {1, 2, 3};
+  old.spring[old.find(1, 2)] = {4, 5, 6};
+  // New slots: new 0 = old 2, new 1 = old 0, new 2 = old 1.
+  const std::vector<std::uint32_t> old_of_new{2, 0, 1};
+  std::vector<Vec3> xn{x[2], x[0], x[1]};
+  PairList fresh;
+  build_pair_list_brute_force(xn, r, 0.0, fresh);
+  transfer_springs(old, old_of_new, fresh);
+  // old (0,1) is new (1,2): same orientation. old (1,2) is new (2,0) -> stored as (0,2): flipped.
+  EXPECT_EQ(fresh.spring[fresh.find(1, 2)], (Vec3{1, 2, 3}));
+  EXPECT_EQ(fresh.spring[fresh.find(0, 2)], (Vec3{-4, -5, -6}));
+}
+
+// A sheared packing with many sticking contacts: a run that rebuilds and re-sorts every few
+// steps must give the same trajectory as one that never rebuilds (large skin, no sorting).
+TEST(PairList, HistorySurvivesRebuildsAndSorting) {
+  auto make = [](double skin, int sort_every) {
+    World w = testing::two_material_world(1100, 5e6, 0.3, 0.5, 0.5);
+    w.settings.gravity = {0, 0, -9.81};
+    w.settings.timestep = 2e-6;
+    w.settings.skin = skin;
+    w.settings.sort_every_rebuilds = sort_every;
+    testing::add_plane(w, {0, 0, 0}, {0, 0, 1});
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j)
+        for (int k = 0; k < 3; ++k)
+          w.particles.add({0.00201 * i, 0.00201 * j, 0.00101 + 0.00201 * k},
+                          {0.2 + 0.05 * u(rng), 0.05 * u(rng), -0.1}, {50 * u(rng), 0, 0}, 0.001,
+                          1100, 0);
+    return w;
+  };
+  World many = make(4e-5, 1), none = make(0.02, 0);
+  many.run(3000);
+  none.run(3000);
+  EXPECT_GT(many.rebuilds(), 20u);
+  EXPECT_EQ(none.rebuilds(), 1u);
+  // Compare by stable id: slot orders differ.
+  std::vector<Vec3> a(many.particles.size()), b(none.particles.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    a[many.particles.id[k]] = many.particles.position[k];
+    b[none.particles.id[k]] = none.particles.position[k];
+  }
+  double moved = 0.0, diff = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    diff = std::max(diff, norm(a[i] - b[i]));
+    moved = std::max(moved, std::fabs(a[i].x - 0.00201 * (i / 18)));
+  }
+  EXPECT_GT(moved, 5e-4);   // things really happened
+  EXPECT_LT(diff, 1e-12);   // summation order differs after sorting: round-off only
+}
+
+}  // namespace
+}  // namespace intrude
