@@ -1,0 +1,124 @@
+// Config reading: defaults reproduce Table I and Sec. II.A; overrides; every bad input is an
+// error that names the key, the value and what is allowed.
+#include <gtest/gtest.h>
+
+#include "intrude/io/config.hpp"
+
+namespace intrude {
+namespace {
+
+TEST(Config, DefaultsAreThePapers) {
+  const RunConfig c = parse_run_config("", "empty");
+  EXPECT_DOUBLE_EQ(c.particles.diameter, 2e-3);
+  EXPECT_DOUBLE_EQ(c.particles.density, 1100);
+  EXPECT_DOUBLE_EQ(c.particles.youngs_modulus, 5e6);
+  EXPECT_DOUBLE_EQ(c.particles.poisson_ratio, 0.3);
+  EXPECT_DOUBLE_EQ(c.particles.restitution, 0.2);
+  EXPECT_DOUBLE_EQ(c.particles.friction, 0.5);
+  EXPECT_DOUBLE_EQ(c.container.size_x, 0.25);
+  EXPECT_DOUBLE_EQ(c.container.size_y, 0.25);
+  EXPECT_DOUBLE_EQ(c.container.fill_height, 0.10);
+  EXPECT_DOUBLE_EQ(c.intruders.width, 5e-3);
+  EXPECT_DOUBLE_EQ(c.intruders.length, 0.05);
+  EXPECT_DOUBLE_EQ(c.intruders.speed, 1.0);
+  EXPECT_DOUBLE_EQ(c.intruders.depth, 0.08);
+  EXPECT_DOUBLE_EQ(c.run.timestep, 5e-6);
+}
+
+TEST(Config, GapInDiametersAndOverrides) {
+  const RunConfig c = parse_run_config("[particles]\ndiameter = 0.004\n", "t",
+                                       {"intruders.gap_over_d=2.5", "intruders.shape=cylinder",
+                                        "particles.friction=0.8"});
+  EXPECT_DOUBLE_EQ(c.intruders.gap, 0.01);
+  EXPECT_EQ(c.intruders.shape, IntruderShape::kCylinder);
+  EXPECT_DOUBLE_EQ(c.particles.friction, 0.8);
+  // Intruder and wall materials default to the particles' (friction included), unless set.
+  EXPECT_DOUBLE_EQ(c.intruders.material.friction, 0.8);
+  const RunConfig d = parse_run_config("[intruders]\ngap = 0.003\nfriction = 0.3\n", "t");
+  EXPECT_DOUBLE_EQ(d.intruders.gap, 0.003);
+  EXPECT_DOUBLE_EQ(d.intruders.material.friction, 0.3);
+}
+
+TEST(Config, ResolvedConfigRoundTrips) {
+  const RunConfig c = parse_run_config("[particles]\ndiameter_min = 0.0008\ndiameter_max = 0.0016\n",
+                                       "t", {"intruders.gap_over_d=4"});
+  const RunConfig back = parse_run_config(config_to_toml(c), "resolved");
+  EXPECT_EQ(config_to_json(back), config_to_json(c));
+}
+
+TEST(Config, BedCacheKeyDependsOnlyOnBedParameters) {
+  const RunConfig a = parse_run_config("", "t");
+  const RunConfig gap = parse_run_config("", "t", {"intruders.gap_over_d=7", "run.threads=1"});
+  const RunConfig seed = parse_run_config("", "t", {"bed.seed=2"});
+  const RunConfig mu = parse_run_config("", "t", {"particles.friction=0.3"});
+  EXPECT_EQ(bed_cache_key(a), bed_cache_key(gap));
+  EXPECT_NE(bed_cache_key(a), bed_cache_key(seed));
+  EXPECT_NE(bed_cache_key(a), bed_cache_key(mu));
+}
+
+// Each bad input must fail with a message naming the key and the offending value.
+struct BadCase {
+  const char* toml;
+  const char* key;
+  const char* value;
+};
+
+class BadConfig : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadConfig, ErrorNamesKeyAndValue) {
+  const BadCase& b = GetParam();
+  try {
+    parse_run_config(b.toml, "bad.toml");
+    FAIL() << "accepted: " << b.toml;
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(b.key), std::string::npos) << msg;
+    EXPECT_NE(msg.find(b.value), std::string::npos) << msg;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadConfig,
+    ::testing::Values(
+        BadCase{"[particles]\ndiamter = 0.002\n", "particles.diamter", "0.002"},
+        BadCase{"[partikles]\ndiameter = 0.002\n", "partikles", "a table"},
+        BadCase{"[particles]\ndiameter = \"big\"\n", "particles.diameter", "\"big\""},
+        BadCase{"[particles]\ndiameter = -0.002\n", "particles.diameter", "-0.002"},
+        BadCase{"[particles]\nrestitution = 1.5\n", "particles.restitution", "1.5"},
+        BadCase{"[particles]\nrestitution = 0.0\n", "particles.restitution", "0.0"},
+        BadCase{"[particles]\nfriction = -0.1\n", "particles.friction", "-0.1"},
+        BadCase{"[particles]\npoisson_ratio = 0.5\n", "particles.poisson_ratio", "0.5"},
+        BadCase{"[intruders]\ngap_over_d = 200\n", "intruders.gap_over_d", "200"},
+        BadCase{"[intruders]\ngap = 0.01\ngap_over_d = 3\n", "intruders.gap", "0.01"},
+        BadCase{"[intruders]\nshape = \"cone\"\n", "intruders.shape", "\"cone\""},
+        BadCase{"[intruders]\nlength = 0.3\n", "intruders.length", "0.3"},
+        BadCase{"[intruders]\ndepth = 0.2\n", "intruders.depth", "0.2"},
+        BadCase{"[run]\ntimestep = 5e-5\n", "run.timestep", "5e-05"},
+        BadCase{"[run]\nthreads = 1.5\n", "run.threads", "1.5"},
+        BadCase{"[container]\nsize = [0.25]\n", "container.size", "0.25"},
+        BadCase{"[particles]\ndiameter_min = 0.001\n", "particles.diameter_max", "missing"},
+        BadCase{"[bed]\npacking_fraction = 0.8\n", "bed.packing_fraction", "0.8"}));
+
+TEST(Config, OverrideErrorsAreClear) {
+  EXPECT_THROW(parse_run_config("", "t", {"nokeyvalue"}), ConfigError);
+  try {
+    parse_run_config("", "t", {"intruders.speed=-1"});
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("intruders.speed = -1"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Config, SyntaxErrorNamesTheFileAndLine) {
+  try {
+    parse_run_config("[particles]\ndiameter = = 2\n", "broken.toml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("broken.toml"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("line 2"), std::string::npos) << msg;
+  }
+}
+
+}  // namespace
+}  // namespace intrude

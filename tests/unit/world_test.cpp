@@ -1,0 +1,133 @@
+// World-level invariants: identical results for 1 and 2 threads, checkpoints that continue bit
+// for bit, and energy conservation at e = 1, mu = 0 (kinetic + gravitational + Hertz elastic).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "intrude/io/config.hpp"
+#include "intrude/scene/bed.hpp"
+#include "intrude/scene/intrusion.hpp"
+
+namespace intrude {
+namespace {
+
+RunConfig tiny_config(const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> o{"particles.diameter=0.006", "container.size=[0.06, 0.05]",
+                             "container.fill_height=0.04", "intruders.depth=0.02",
+                             "intruders.gap_over_d=1", "bed.cache=false"};
+  o.insert(o.end(), extra.begin(), extra.end());
+  return parse_run_config("", "tiny", o);
+}
+
+World poured(const RunConfig& cfg, int steps) {
+  World w = make_container(cfg);
+  insert_particles(w, cfg, particle_count_for(cfg));
+  w.setup();
+  w.run(steps);
+  return w;
+}
+
+TEST(World, SameResultForOneAndTwoThreads) {
+  const RunConfig cfg = tiny_config();
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  World one = poured(cfg, 6000);
+  omp_set_num_threads(2);
+  World two = poured(cfg, 6000);
+  omp_set_num_threads(saved);
+  EXPECT_GT(one.rebuilds(), 5u);
+  EXPECT_GT(one.pair_list().pairs(), 100u);
+  EXPECT_EQ(one.state_checksum(), two.state_checksum());
+}
+
+TEST(World, CheckpointContinuesBitForBit) {
+  const RunConfig cfg = tiny_config();
+  World a = poured(cfg, 3000);
+  std::stringstream buf;
+  a.save(buf);
+  World b = make_container(cfg);
+  b.load(buf);
+  EXPECT_EQ(a.state_checksum(), b.state_checksum());
+  a.run(2000);
+  b.run(2000);
+  EXPECT_EQ(a.state_checksum(), b.state_checksum());
+  // And with rods added to both (the intrusion starts from a loaded bed this way).
+  add_rods(a, cfg);
+  add_rods(b, cfg);
+  a.run(500);
+  b.run(500);
+  EXPECT_EQ(a.state_checksum(), b.state_checksum());
+}
+
+TEST(World, TruncatedCheckpointIsAnError) {
+  const RunConfig cfg = tiny_config();
+  World a = poured(cfg, 10);
+  std::stringstream buf;
+  a.save(buf);
+  std::string s = buf.str();
+  std::stringstream cut(s.substr(0, s.size() / 2));
+  World b = make_container(cfg);
+  EXPECT_THROW(b.load(cut), std::runtime_error);
+}
+
+// Total energy: kinetic (translation + rotation) + m g z + elastic 8/15 Y* sqrt(R*) delta^(5/2)
+// per contact (the Hertz potential), for particles and walls.
+double total_energy(const World& w) {
+  double e = w.kinetic_energy();
+  const Particles& p = w.particles;
+  for (std::size_t i = 0; i < p.size(); ++i) e -= p.mass[i] * dot(w.settings.gravity, p.position[i]);
+  const PairList& l = w.pair_list();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
+      const std::uint32_t j = l.partner[k];
+      const double overlap = p.radius[i] + p.radius[j] - norm(p.position[i] - p.position[j]);
+      if (overlap <= 0) continue;
+      const double reff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+      e += 8.0 / 15.0 * w.materials.pair(0, 0).effective_youngs * std::sqrt(reff) *
+           std::pow(overlap, 2.5);
+    }
+  for (const Body& b : w.bodies)
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double overlap = p.radius[i] - closest_point(b.shape, p.position[i]).distance;
+      if (overlap > 0)
+        e += 8.0 / 15.0 * w.materials.pair(0, 1).effective_youngs * std::sqrt(p.radius[i]) *
+             std::pow(overlap, 2.5);
+    }
+  return e;
+}
+
+TEST(World, EnergyIsConservedWhenElasticAndFrictionless) {
+  RunConfig cfg = tiny_config({"particles.restitution=1", "particles.friction=0"});
+  World w = make_container(cfg);
+  insert_particles(w, cfg, 300);
+  // Random initial velocities so that many collisions happen quickly.
+  for (std::size_t i = 0; i < w.particles.size(); ++i)
+    w.particles.velocity[i] = {0.3 * std::sin(1.7 * i), 0.3 * std::cos(2.3 * i), -0.2};
+  w.settings.timestep = 1e-6;
+  w.setup();
+  const double e0 = total_energy(w);
+  const double ke0 = w.kinetic_energy();
+  w.run(40000);
+  const double e1 = total_energy(w);
+  // Many particle and wall collisions happened (kinetic energy was redistributed) ...
+  EXPECT_GT(w.rebuilds(), 10u);
+  EXPECT_NE(w.kinetic_energy(), ke0);
+  // ... and the total is conserved to the integrator's accuracy at dt = T_Rayleigh/15.
+  RecordProperty("relative_energy_change", std::to_string(e1 / e0 - 1.0));
+  EXPECT_NEAR(e1 / e0, 1.0, 2e-3);
+}
+
+TEST(World, DissipativeBedLosesEnergy) {
+  const RunConfig cfg = tiny_config();
+  World w = make_container(cfg);
+  insert_particles(w, cfg, 300);
+  w.setup();
+  const double e0 = total_energy(w);
+  w.run(20000);
+  EXPECT_LT(total_energy(w), e0);
+}
+
+}  // namespace
+}  // namespace intrude
