@@ -4,6 +4,7 @@ work W, force at a few depths, wall time and throughput.
 
   /usr/bin/python3 bench/vs-liggghts/intrusion/compare.py RUN_DIR [--np N] [--out DIR]
         [--reuse] [--relax STEPS] [--skin F] [--every N] [--facets N] [--xsegs N]
+        [--pour POUR_DIR]
 
 intrude's numbers come from RUN_DIR/summary.json and RUN_DIR/force.csv; LIGGGHTS's are
 written to OUT (default RUN_DIR/liggghts). --reuse skips the LIGGGHTS run when
@@ -60,6 +61,8 @@ def main(argv=None):
     ap.add_argument("--facets", type=int)
     ap.add_argument("--xsegs", type=int)
     ap.add_argument("--liggghts")
+    ap.add_argument("--pour", metavar="POUR_DIR",
+                    help="also compare bed preparation with a pour_liggghts.py output directory")
     ap.add_argument("--bin", type=float, default=None, help="depth bin for the force table, m (default: 1 grain diameter)")
     args = ap.parse_args(argv)
 
@@ -106,6 +109,18 @@ def main(argv=None):
         print(f"speed ratio intrude / LIGGGHTS = {pps_i / lig_s['particle_steps_per_second']:.3f}")
     print(f"LIGGGHTS relaxation: {lig_s['relax_steps']} steps, grains moved "
           f"{lig_s['relax_mean_displacement_m'] * 1e6:.2f} um mean / {lig_s['relax_max_displacement_m'] * 1e6:.1f} um max")
+
+    if args.pour:
+        ps = json.loads((Path(args.pour) / "pour_summary.json").read_text())
+        bed = mine.get("bed", {})
+        print(f"\nbed preparation (different beds: intrude's pour vs pour_liggghts.py)")
+        print(f"{'':34}{'intrude':>16}{'LIGGGHTS':>16}")
+        row("particles", bed.get("particles"), ps["particles"], "d")
+        row("steps", bed.get("steps"), ps["steps"], "d")
+        row("simulated time (s)", bed.get("simulated_time_s"), ps["settle_time_s"], ".4g")
+        row("wall time (s)", bed.get("wall_time_s"), ps["wall_time_s"], ".4g")
+        row("particle-steps / s", bed.get("particle_steps_per_second"), ps["particle_steps_per_second"], ".4g")
+        row("packing fraction", bed.get("packing_fraction"), ps["mean_packing_fraction"], ".4f")
 
     # mean total force in depth bins
     dbin = args.bin or 2 * float(np.mean(lig.read_bed(run_dir / "bed.csv")["radius"]))

@@ -12,6 +12,10 @@ summed over the settle runs) and particle-steps/s, for the bed-preparation speed
 
   /usr/bin/python3 bench/vs-liggghts/intrusion/pour_liggghts.py --n 2000 --d 0.006 \\
       --box 0.10 0.08 --out /tmp/pour [--np 2]
+  /usr/bin/python3 bench/vs-liggghts/intrusion/pour_liggghts.py --like RUN_DIR --out /tmp/pour
+
+Walls use the grain E and nu (the grain-wall restitution/friction can differ). The bed is not
+the same as intrude's (different insertion and no densification), only the same particles.
 """
 import argparse
 import math
@@ -67,8 +71,31 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--np", type=int, default=1, help="MPI ranks (mpirun) (1)")
     ap.add_argument("--liggghts", default="liggghts")
+    ap.add_argument("--like", metavar="RUN_DIR",
+                    help="take the particle count, diameter(s), box, dt and materials from an "
+                         "intrude RUN_DIR/summary.json (for a like-for-like bed-preparation timing)")
     ap.add_argument("--out", required=True, help="output directory")
     args = ap.parse_args(argv)
+    if args.like:
+        import json
+        sm = json.loads((Path(args.like) / "summary.json").read_text())
+        cfg = sm["config"]
+        args.n = int(sm["particles"])
+        p = cfg["particles"]
+        if "diameter" in p:
+            args.d, args.spread = float(p["diameter"]), 0.0
+        else:
+            lo, hi = float(p["diameter_min"]), float(p["diameter_max"])
+            args.d, args.spread = (lo + hi) / 2, (hi - lo) / (hi + lo)
+        args.box = [float(v) for v in cfg["container"]["size"][:2]]
+        args.dt = float(lig.get(cfg, "run.timestep", args.dt))
+        args.density = float(p.get("density", args.density))
+        args.E = float(p.get("youngs_modulus", args.E))
+        args.nu = float(p.get("poisson_ratio", args.nu))
+        args.e = float(p.get("restitution", args.e))
+        args.mu = float(p.get("friction", args.mu))
+        args.wall_e = lig.get(cfg, "walls.restitution", args.wall_e)
+        args.wall_mu = lig.get(cfg, "walls.friction", args.wall_mu)
 
     out = Path(args.out)
     work = out / "liggghts_pour"
