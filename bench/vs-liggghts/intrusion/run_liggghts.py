@@ -90,6 +90,25 @@ def intrude_output_every(run_dir, dt):
     return max(1, int(round(float(np.median(np.diff(t))) / dt)))
 
 
+def thermo_block(text, which):
+    """Rows of the `which`-th thermo block (between a 'Step ...' header and 'Loop time')."""
+    blocks, cur = [], None
+    for line in text.splitlines():
+        if line.split()[:1] == ["Step"]:
+            cur = []
+        elif line.startswith("Loop time") and cur is not None:
+            blocks.append(cur)
+            cur = None
+        elif cur is not None:
+            parts = line.split()
+            try:
+                cur.append([float(v) for v in parts])
+            except ValueError:
+                pass          # warnings or other lines inside the block
+    rows = [r for r in blocks[which] if len(r) == len(blocks[which][0])]
+    return np.array(rows)
+
+
 # --------------------------------------------------------------------------- STL
 
 def _facet(f, a, b, c):
@@ -182,10 +201,7 @@ def build(run_dir, out, args):
     every = args.every or intrude_output_every(run_dir, c["dt"]) or 10
     relax = int(math.ceil(args.relax / every) * every) if args.relax > 0 else 0
     skin = args.skin * dmean
-    fmt = " ".join(["${st}"] + [f"${{r{k}{q}}}" for k in range(2) for q in ("fx", "fy", "fz", "z")])
-    var_lines = "".join(
-        f"variable r{k}fx equal f_rod{k}[1]\nvariable r{k}fy equal f_rod{k}[2]\n"
-        f"variable r{k}fz equal f_rod{k}[3]\nvariable r{k}z equal f_rod{k}[9]\n" for k in range(2))
+    cols = " ".join(f"f_rod{k}[{q}]" for k in range(2) for q in (1, 2, 3, 9))
     deck = lig.header() + f"""processors      * * *
 read_data       bed.data
 neighbor        {lig.g17(skin)} bin
@@ -205,11 +221,11 @@ fix rods all wall/gran model hertz tangential history mesh n_meshes 2 meshes rod
 fix grav all gravity {lig.g17(c['g'])} vector 0.0 0.0 -1.0
 fix integr all nve/sphere
 
-variable st equal step
-{var_lines}fix out all print {every} "{fmt}" file rodforce.txt screen no title "# step fx0 fy0 fz0 zref0 fx1 fy1 fz1 zref1"
-thermo_style custom step atoms ke
-thermo_modify norm no
-thermo {max(every, 1000)}
+# rod forces and reference points go to the thermo output: unlike fix print, thermo also
+# prints the last step of a run when it is not a multiple of the interval
+thermo_style custom step atoms ke {cols}
+thermo_modify norm no format float %.15g
+thermo {every}
 
 # relax the imported bed with the rods still (see run_liggghts.py docstring)
 run {relax}
@@ -261,10 +277,13 @@ def main(argv=None):
         raise SystemExit("could not find two 'Loop time of' lines in the LIGGGHTS output")
     relax_loop, run_loop = loops[-2], loops[-1]
 
-    # forces: keep rows from the last relaxation step (= intrusion step 0) on
-    a = np.loadtxt(out / "rodforce.txt", comments="#", ndmin=2)
-    a = a[a[:, 0] >= b["relax"]]
+    # forces: the thermo block of the intrusion run (its first row = intrusion step 0)
+    a = thermo_block(text, -1)
+    a = a[:, [0, 3, 4, 5, 6, 7, 8, 9, 10]]     # step, fx0 fy0 fz0 z0, fx1 fy1 fz1 z1
     k = a[:, 0] - b["relax"]
+    with open(out / "rodforce.txt", "w") as f:
+        f.write("# step fx0 fy0 fz0 zref0 fx1 fy1 fz1 zref1 (from the thermo output)\n")
+        np.savetxt(f, a, fmt="%.15g")
     t = k * c["dt"]
     bottom = 0.5 * (a[:, 4] + a[:, 8]) - c["D"] / 2      # reference point = rod centre
     depth = c["surface"] - bottom
