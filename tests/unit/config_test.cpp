@@ -97,7 +97,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"[run]\nthreads = 1.5\n", "run.threads", "1.5"},
         BadCase{"[container]\nsize = [0.25]\n", "container.size", "0.25"},
         BadCase{"[particles]\ndiameter_min = 0.001\n", "particles.diameter_max", "missing"},
-        BadCase{"[bed]\npacking_fraction = 0.8\n", "bed.packing_fraction", "0.8"}));
+        BadCase{"[bed]\npacking_fraction = 0.8\n", "bed.packing_fraction", "0.8"}),
+    [](const ::testing::TestParamInfo<BadCase>& param_info) {
+      std::string name = param_info.param.key;
+      for (char& c : name)
+        if (c == '.') c = '_';
+      return name + "_" + std::to_string(param_info.index);
+    });
 
 TEST(Config, OverrideErrorsAreClear) {
   EXPECT_THROW(parse_run_config("", "t", {"nokeyvalue"}), ConfigError);

@@ -37,7 +37,7 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
   const std::size_t n = position.size();
   const auto& start = grid.cell_start();
   const auto& cells = grid.cell_particles();
-  const int nthreads = omp_get_max_threads();
+  const int nthreads = n >= 512 ? omp_get_max_threads() : 1;  // small scenes: no fork/join
   std::vector<std::vector<std::uint32_t>> chunk_partner(nthreads);
   std::vector<std::uint32_t> count(n + 1, 0);
 
@@ -115,7 +115,7 @@ void transfer_springs(const PairList& old, const std::vector<std::uint32_t>& old
                       PairList& fresh) {
   if (old.pairs() == 0) return;
   const std::size_t n = fresh.particles();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= 512)
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t oi = old_of_new.empty() ? static_cast<std::uint32_t>(i) : old_of_new[i];
     for (std::uint32_t k = fresh.offset[i]; k < fresh.offset[i + 1]; ++k) {

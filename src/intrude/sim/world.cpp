@@ -18,13 +18,17 @@ namespace intrude {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Below this many items a loop runs on one thread: fork/join would cost more than the work
+// (single-collision scenes). Results do not depend on it: every loop is order-independent.
+constexpr std::size_t kParallelMin = 512;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
 void half_kick(Particles& p, double half_dt) {
   const std::size_t n = p.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     p.velocity[i] += (half_dt * p.inv_mass[i]) * p.force[i];
     p.angular_velocity[i] += (half_dt * p.inv_inertia[i]) * p.torque[i];
@@ -35,7 +39,7 @@ void half_kick(Particles& p, double half_dt) {
 double drift(Particles& p, const std::vector<Vec3>& at_build, double dt) {
   const std::size_t n = p.size();
   double max2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max2)
+#pragma omp parallel for schedule(static) reduction(max : max2) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     p.position[i] += dt * p.velocity[i];
     max2 = std::max(max2, norm2(p.position[i] - at_build[i]));
@@ -137,7 +141,7 @@ void World::build_boundary_list(BoundaryList& out) const {
   const std::size_t nb = bodies.size();
   // Per particle, the bodies within reach; particles ascend, so the list is sorted.
   std::vector<std::uint32_t> flags(n * nb, 0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     const double reach = particles.radius[i] + settings.skin;
     for (std::size_t b = 0; b < nb; ++b)
@@ -164,7 +168,7 @@ void World::compute_forces(double spring_dt) {
   const auto& mass = particles.mass;
   const auto& mat = particles.material;
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t k = pairs_.offset[i]; k < pairs_.offset[i + 1]; ++k) {
       const std::uint32_t j = pairs_.partner[k];
@@ -195,7 +199,7 @@ void World::compute_forces(double spring_dt) {
   }
 
   const Vec3 gravity = settings.gravity;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 f = mass[i] * gravity;
     Vec3 t{};
@@ -215,7 +219,7 @@ void World::compute_forces(double spring_dt) {
 
   t0 = Clock::now();
   const std::size_t ne = boundary_.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ne >= kParallelMin)
   for (std::size_t e = 0; e < ne; ++e) {
     const std::uint32_t p = boundary_.particle[e];
     const Body& body = bodies[boundary_.body[e]];
