@@ -16,6 +16,7 @@
 #include "intrude/io/progress.hpp"
 #include "intrude/scene/bed.hpp"
 #include "intrude/scene/intrusion.hpp"
+#include "intrude/scene/measure.hpp"
 
 namespace intrude::app {
 
@@ -69,6 +70,12 @@ bool settled_bed(const RunConfig& cfg, World& world, BedStats& stats, ProgressPr
       std::ifstream in(bed_file, std::ios::binary);
       world.load(in);
       stats = bed_from_json(m.at("bed"));
+      // Measurements are cheap and depend on settings outside the cache key: redo them.
+      const BedMeasurement fresh =
+          measure_bed(world.particles, cfg.container, cfg.particles.mean_diameter(),
+                      cfg.bed.wall_margin_over_d * cfg.particles.mean_diameter());
+      stats.packing_fraction = fresh.packing_fraction;
+      stats.surface_height = fresh.surface_height;
       return true;
     } catch (const std::exception& e) {
       fmt::print(stderr, "intrude: cached bed {} unreadable ({}); preparing a new one\n",

@@ -83,7 +83,7 @@ TEST_F(EndToEnd, ForceGrowsWithDepthAndBedIsReused) {
   EXPECT_GT(s["packing_fraction"].get<double>(), 0.5);
   EXPECT_LT(s["packing_fraction"].get<double>(), 0.66);
 
-  // A different gap reuses the bed; the same config gives the same work (deterministic).
+  // The second run reuses the cached bed and gives the same work (deterministic).
   const fs::path out2 = dir_ / "run2";
   ASSERT_EQ(run("run " + config_.string() + kTiny + " --out " + out2.string()), 0);
   std::ifstream sj2(out2 / "summary.json");

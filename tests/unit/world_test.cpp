@@ -114,7 +114,7 @@ TEST(World, EnergyIsConservedWhenElasticAndFrictionless) {
   // Many particle and wall collisions happened (kinetic energy was redistributed) ...
   EXPECT_GT(w.rebuilds(), 10u);
   EXPECT_NE(w.kinetic_energy(), ke0);
-  // ... and the total is conserved to the integrator accuracy at dt = T_Rayleigh/15 (seen: below 1e-6).
+  // ... and the total is conserved to the integrator accuracy at dt = T_Rayleigh/240 (seen: below 1e-6).
   RecordProperty("relative_energy_change", std::to_string(e1 / e0 - 1.0));
   EXPECT_NEAR(e1 / e0, 1.0, 1e-4);
 }

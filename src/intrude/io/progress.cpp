@@ -18,6 +18,7 @@ void ProgressPrinter::operator()(const Progress& p) {
   const double eta = p.fraction > 0.0 ? p.elapsed_seconds * (1.0 - p.fraction) / p.fraction : 0.0;
   std::string where = p.depth != 0.0 ? fmt::format("depth {:7.2f} mm", p.depth * 1e3)
                                      : fmt::format("t {:8.4f} s", p.simulated_time);
+  if (p.energy_ratio > 0.0) where += fmt::format("  KE/(N m g d) {:.2e}", p.energy_ratio);
   const bool tty = isatty(fileno(stderr));
   fmt::print(stderr, "{}{:8s} {}  {:5.1f} %  ETA {:6.0f} s  {:.3g} particle-steps/s{}",
              tty ? "\r" : "", p.phase, where, 100.0 * p.fraction, eta,

@@ -100,35 +100,35 @@ void insert_particles(World& world, const RunConfig& cfg, std::uint64_t count) {
   placed_r.reserve(count);
   const int kAttempts = 200;
   while (placed.size() < count) {
+    // The radius is drawn once per grain (retries must not bias the size distribution).
     const double r = ps.polydisperse()
                          ? 0.5 * (ps.diameter_min + (ps.diameter_max - ps.diameter_min) *
                                                         uniform01(rng))
                          : 0.5 * ps.diameter;
     bool ok = false;
     Vec3 x;
-    for (int attempt = 0; attempt < kAttempts && !ok; ++attempt) {
-      x = {r + (lx - 2 * r) * uniform01(rng), r + (ly - 2 * r) * uniform01(rng),
-           r + column * uniform01(rng)};
-      const long cx = static_cast<long>(x.x / h), cy = static_cast<long>(x.y / h),
-                 cz = static_cast<long>(x.z / h);
-      ok = true;
-      for (long dz = -1; dz <= 1 && ok; ++dz)
-        for (long dy = -1; dy <= 1 && ok; ++dy)
-          for (long dx = -1; dx <= 1 && ok; ++dx) {
-            const auto it = cells.find(key(cx + dx, cy + dy, cz + dz));
-            if (it == cells.end()) continue;
-            for (std::uint32_t k : it->second) {
-              const double reach = r + placed_r[k];
-              if (norm2(placed[k] - x) < reach * reach) {
-                ok = false;
-                break;
+    while (!ok) {
+      for (int attempt = 0; attempt < kAttempts && !ok; ++attempt) {
+        x = {r + (lx - 2 * r) * uniform01(rng), r + (ly - 2 * r) * uniform01(rng),
+             r + column * uniform01(rng)};
+        const long cx = static_cast<long>(x.x / h), cy = static_cast<long>(x.y / h),
+                   cz = static_cast<long>(x.z / h);
+        ok = true;
+        for (long dz = -1; dz <= 1 && ok; ++dz)
+          for (long dy = -1; dy <= 1 && ok; ++dy)
+            for (long dx = -1; dx <= 1 && ok; ++dx) {
+              const auto it = cells.find(key(cx + dx, cy + dy, cz + dz));
+              if (it == cells.end()) continue;
+              for (std::uint32_t k : it->second) {
+                const double reach = r + placed_r[k];
+                if (norm2(placed[k] - x) < reach * reach) {
+                  ok = false;
+                  break;
+                }
               }
             }
-          }
-    }
-    if (!ok) {
-      column *= 1.05;  // the column is too dense for random insertion: make it taller
-      continue;
+      }
+      if (!ok) column *= 1.05;  // too dense for random insertion: make the column taller
     }
     cells[key(static_cast<long>(x.x / h), static_cast<long>(x.y / h), static_cast<long>(x.z / h))]
         .push_back(static_cast<std::uint32_t>(placed.size()));
@@ -171,7 +171,7 @@ std::uint64_t settle(World& world, const RunConfig& cfg, double min_time, const 
         frac = 0.9;
       progress({phase, frac, world.time(), 0.0,
                 elapsed > 0 ? world.particles.size() * double(world.steps_done()) / elapsed : 0.0,
-                elapsed});
+                elapsed, ratio});
     }
     if (t >= min_time && ratio < cfg.bed.settle_energy_ratio) break;
     if (t > cfg.bed.max_settle_time)

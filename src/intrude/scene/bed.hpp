@@ -24,6 +24,7 @@ struct Progress {
   double depth;               // m (intrusion only)
   double particle_steps_per_second;
   double elapsed_seconds;
+  double energy_ratio = 0.0;  // settling phases: mean KE / (m g d)
 };
 using ProgressFn = std::function<void(const Progress&)>;
 

@@ -67,18 +67,14 @@ IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface
   for (std::uint64_t s = 1; s <= steps; ++s) {
     world.step();
     const ForceSample cur = sample(s);
-    // Trapezoid over this step's depth increment, split at the free surface.
-    const double dz = cur.depth - prev.depth;
+    // Trapezoid over this step's depth increment, split at the free surface and clipped at
+    // z_f (the last step may end up to one step beyond it).
     const double mean_f = 0.5 * (cur.fz_total + prev.fz_total);
-    if (cur.depth <= 0.0) {
-      res.work_above_surface += mean_f * dz;
-    } else if (prev.depth >= 0.0) {
-      res.work += mean_f * dz;
-    } else {
-      const double below = cur.depth / dz;  // fraction of the step below the surface
-      res.work += mean_f * dz * below;
-      res.work_above_surface += mean_f * dz * (1.0 - below);
-    }
+    const double below_lo = std::max(prev.depth, 0.0);
+    const double below_hi = std::min(cur.depth, cfg.intruders.depth);
+    if (below_hi > below_lo) res.work += mean_f * (below_hi - below_lo);
+    const double above_hi = std::min(cur.depth, 0.0);
+    if (above_hi > prev.depth) res.work_above_surface += mean_f * (above_hi - prev.depth);
     res.peak_force = std::max(res.peak_force, cur.fz_total);
     if (on_sample && (s % static_cast<std::uint64_t>(cfg.run.output_every) == 0 || s == steps))
       on_sample(cur);

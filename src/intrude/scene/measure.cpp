@@ -53,19 +53,22 @@ BedMeasurement measure_bed(const Particles& p, const ContainerSpec& c, double me
     return n ? s / n : 0.0;
   };
   double bulk = mean_between(margin, std::max(margin + bin, 0.5 * ztop));
-  // Surface: scanning down from the top, the first height where phi reaches bulk/2
-  // (linear interpolation between bin centres).
+  // Surface: scanning down from the top, the first height where phi reaches bulk/2 (linear
+  // interpolation between bin centres). Bulk and surface are refined together a few times.
   double surface = 0.0;
-  for (std::size_t b = nbins; b-- > 1;) {
-    if (m.profile_phi[b - 1] >= 0.5 * bulk) {
-      const double pa = m.profile_phi[b - 1], pb = m.profile_phi[b];
-      const double t = (pa - 0.5 * bulk) / std::max(pa - pb, 1e-300);
-      surface = m.profile_z[b - 1] + t * bin;
-      break;
+  for (int iteration = 0; iteration < 4; ++iteration) {
+    for (std::size_t b = nbins; b-- > 1;) {
+      if (m.profile_phi[b - 1] >= 0.5 * bulk) {
+        const double pa = m.profile_phi[b - 1], pb = m.profile_phi[b];
+        const double t = (pa - 0.5 * bulk) / std::max(pa - pb, 1e-300);
+        surface = m.profile_z[b - 1] + t * bin;
+        break;
+      }
     }
+    const double refined = mean_between(margin, surface - margin);
+    if (refined <= 0.0 || refined == bulk) break;
+    bulk = refined;
   }
-  const double refined = mean_between(margin, surface - margin);
-  if (refined > 0.0) bulk = refined;
   m.packing_fraction = bulk;
   m.surface_height = surface;
   return m;
