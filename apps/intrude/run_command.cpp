@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -121,6 +122,11 @@ int run_command(const RunOptions& o) {
   BedStats bed;
   const bool cached = settled_bed(cfg, world, bed, progress);
   write_text_atomically(out / "bed.csv", bed_csv(world));
+  if (cfg.bed.packing_fraction > 0.0 && std::fabs(bed.packing_fraction - cfg.bed.packing_fraction) > 0.01)
+    fmt::print(stderr,
+               "intrude: warning: packing fraction {:.4f} differs from bed.packing_fraction = {} "
+               "by more than 0.01; adjust bed.densify_friction (now {}; lower gives denser beds)\n",
+               bed.packing_fraction, cfg.bed.packing_fraction, cfg.bed.densify_friction);
 
   std::string force_csv =
       "time_s,depth_m,fz_total_N,fx_rod0_N,fy_rod0_N,fz_rod0_N,fx_rod1_N,fy_rod1_N,fz_rod1_N\n";
@@ -143,6 +149,7 @@ int run_command(const RunOptions& o) {
                     {"stage_times", stage_json(res.stage_times)}};
   json bed_summary = bed_json(bed);
   bed_summary["cached"] = cached;
+  bed_summary["packing_fraction_target"] = cfg.bed.packing_fraction;
   bed_summary["cache_key"] = bed_cache_key(cfg);
   const json summary = {{"program", "intrude"},
                         {"version", kVersion},

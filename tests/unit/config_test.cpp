@@ -39,6 +39,16 @@ TEST(Config, GapInDiametersAndOverrides) {
   EXPECT_DOUBLE_EQ(d.intruders.material.friction, 0.3);
 }
 
+TEST(Config, DensifyFrictionFollowsTheTargetUnlessSet) {
+  const RunConfig c = parse_run_config("[bed]\npacking_fraction = 0.62\n", "t");
+  EXPECT_GT(c.bed.densify_friction, 0.10);  // calibration: 0.6241 at 0.10, 0.6107 at 0.20
+  EXPECT_LT(c.bed.densify_friction, 0.20);
+  const RunConfig denser = parse_run_config("[bed]\npacking_fraction = 0.63\n", "t");
+  EXPECT_LT(denser.bed.densify_friction, c.bed.densify_friction);
+  const RunConfig set = parse_run_config("[bed]\npacking_fraction = 0.62\ndensify_friction = 0.3\n", "t");
+  EXPECT_DOUBLE_EQ(set.bed.densify_friction, 0.3);
+}
+
 TEST(Config, ResolvedConfigRoundTrips) {
   const RunConfig c = parse_run_config("[particles]\ndiameter_min = 0.0008\ndiameter_max = 0.0016\n",
                                        "t", {"intruders.gap_over_d=4"});

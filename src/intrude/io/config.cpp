@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "intrude/io/toml_reader.hpp"
+#include "intrude/scene/bed.hpp"
 
 #include "intrude/core/version.hpp"
 
@@ -175,7 +176,11 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   r.number("bed.settle_energy_ratio", bed.settle_energy_ratio, positive, kPositive);
   r.number("bed.settle_check_interval", bed.settle_check_interval, positive, kPositive);
   r.number("bed.max_settle_time", bed.max_settle_time, positive, kPositive);
-  r.number("bed.densify_friction", bed.densify_friction, non_negative, kNonNegative);
+  if (r.has("bed.densify_friction")) {
+    r.number("bed.densify_friction", bed.densify_friction, non_negative, kNonNegative);
+  } else if (bed.packing_fraction > 0.0) {
+    bed.densify_friction = densify_friction_for(bed.packing_fraction);
+  }
   r.number("bed.wall_margin_over_d", bed.wall_margin_over_d, non_negative, kNonNegative);
   r.boolean("bed.cache", bed.cache);
   r.string("bed.cache_dir", bed.cache_dir);

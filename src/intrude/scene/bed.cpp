@@ -1,6 +1,7 @@
 // Bed preparation: container, random insertion, pour and settle, optional densification.
 #include "intrude/scene/bed.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -145,6 +146,21 @@ double settling_energy_ratio(const World& world, const RunConfig& cfg) {
   const double d = cfg.particles.mean_diameter();
   const double m = cfg.particles.density * cfg.particles.mean_volume();
   return world.kinetic_energy() / static_cast<double>(n) / (m * 9.81 * d);
+}
+
+double densify_friction_for(double target) {
+  // (friction during densification, packing fraction away from the walls) measured with
+  // examples-like beds: d = 6 mm, 15 x 15 cm, fill 8 cm, e = 0.2, mu = 0.5 restored afterwards.
+  constexpr std::array<std::array<double, 2>, 4> kCalibration{
+      {{0.05, 0.6335}, {0.10, 0.6241}, {0.20, 0.6107}, {0.50, 0.5890}}};
+  if (target >= kCalibration.front()[1]) return kCalibration.front()[0];
+  if (target <= kCalibration.back()[1]) return kCalibration.back()[0];
+  for (std::size_t k = 0; k + 1 < kCalibration.size(); ++k) {
+    const auto& a = kCalibration[k];
+    const auto& b = kCalibration[k + 1];
+    if (target <= a[1] && target >= b[1]) return a[0] + (b[0] - a[0]) * (a[1] - target) / (a[1] - b[1]);
+  }
+  return kCalibration.back()[0];
 }
 
 namespace {

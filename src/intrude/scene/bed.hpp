@@ -49,6 +49,11 @@ std::uint64_t particle_count_for(const RunConfig& cfg);
 // floor up to the height that gives bed.insertion_packing_fraction. Deterministic in bed.seed.
 void insert_particles(World& world, const RunConfig& cfg, std::uint64_t count);
 
+// Friction to densify with for a target packing fraction, interpolated in a calibration of
+// monodisperse beds with the paper's material (docs/physics.md, Sec. 7.4); clamped to the
+// calibrated range [0.05, 0.5].
+double densify_friction_for(double target_packing_fraction);
+
 // Inserts, pours and settles; returns what was measured.
 BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progress);
 

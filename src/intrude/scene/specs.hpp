@@ -62,7 +62,7 @@ struct BedSpec {
   double settle_energy_ratio = 1e-4;    // settled when mean KE per grain < this * m g d
   double settle_check_interval = 2e-3;  // s of simulated time between checks
   double max_settle_time = 5.0;         // s; beyond it preparation fails
-  double densify_friction = 0.05;       // particle friction while densifying to packing_fraction
+  double densify_friction = 0.10;       // friction while densifying; unset: from the target
   double wall_margin_over_d = 3.0;      // packing fraction measured this far from walls/surface
   bool cache = true;
   std::string cache_dir;                // "" = $XDG_CACHE_HOME/intrude/beds or ~/.cache/...
