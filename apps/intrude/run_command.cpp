@@ -114,6 +114,12 @@ std::string bed_csv(const World& w) {
 int run_command(const RunOptions& o) {
   const RunConfig cfg = load_run_config(o.config, o.overrides);  // validated before any output
   const fs::path out = o.out.empty() ? fs::path("runs") / fs::path(o.config).stem() : fs::path(o.out);
+  // Fail now, not after hours of bed preparation, if the output directory cannot be made.
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec || !fs::is_directory(out))
+    throw std::runtime_error("cannot create the output directory '" + out.string() + "'" +
+                             (ec ? ": " + ec.message() : ""));
   if (cfg.run.threads > 0) omp_set_num_threads(cfg.run.threads);
   const int threads = omp_get_max_threads();
 
