@@ -20,4 +20,11 @@ struct SimulateOptions {
 };
 int simulate_command(const SimulateOptions& o);
 
+struct SweepOptions {
+  std::string sweep;
+  std::string out;
+  bool quiet = false;
+};
+int sweep_command(const SweepOptions& o);
+
 }  // namespace intrude::app

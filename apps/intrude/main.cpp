@@ -27,10 +27,17 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("scene", sim.scene, "scene TOML (see examples/verify/)")->required();
   sim_cmd->add_option("--out", sim.out, "output directory (default: runs/<scene name>)");
 
+  intrude::app::SweepOptions sweep;
+  auto* sweep_cmd = app.add_subcommand("sweep", "run every case of a sweep (resumable), collect W(s/d)");
+  sweep_cmd->add_option("sweep", sweep.sweep, "sweep TOML (see examples/paper/)")->required();
+  sweep_cmd->add_option("--out", sweep.out, "output directory (default: runs/<sweep name>)");
+  sweep_cmd->add_flag("--quiet", sweep.quiet, "no progress lines on stderr");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd) return intrude::app::run_command(run);
     if (*sim_cmd) return intrude::app::simulate_command(sim);
+    if (*sweep_cmd) return intrude::app::sweep_command(sweep);
   } catch (const intrude::ConfigError& e) {
     std::fprintf(stderr, "intrude: %s\n", e.what());
     return 2;

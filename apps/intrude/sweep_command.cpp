@@ -1,0 +1,285 @@
+// `intrude sweep SWEEP.toml [--out DIR]`: every case of a sweep as a child `intrude run` in its
+// own directory, several at a time within the thread budget. A case is done when its
+// summary.json exists (written last and atomically), so a sweep killed at any moment and started
+// again reruns only unfinished cases; beds are cached and shared, and one bed is never prepared
+// by two cases at once. Then sweep.csv and sweep.json collect W, W/W*, the peak and plateau.
+#include <fmt/format.h>
+#include <omp.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "commands.hpp"
+#include "intrude/io/config.hpp"
+#include "intrude/io/files.hpp"
+#include "intrude/sweep/sweep.hpp"
+
+namespace intrude::app {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int sig) { g_stop = sig; }
+
+struct CaseState {
+  SweepCase spec;
+  fs::path dir;
+  fs::path bed_file;  // the cached bed this case needs
+  std::string bed_key;
+  pid_t pid = 0;
+  bool done = false, failed = false;
+};
+
+pid_t launch(const std::string& exe, const RunConfig& /*unused*/, const std::string& base,
+             const CaseState& c, int threads) {
+  std::vector<std::string> args{exe, "run", base};
+  for (const auto& o : c.spec.overrides) {
+    args.push_back("--set");
+    args.push_back(o);
+  }
+  args.push_back("--set");
+  args.push_back("run.threads=" + std::to_string(threads));
+  args.push_back("--out");
+  args.push_back(c.dir.string());
+  args.push_back("--quiet");
+  fs::create_directories(c.dir);
+  const std::string log = (c.dir / "log.txt").string();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);  // a killed sweep takes its cases with it
+    FILE* f = std::freopen(log.c_str(), "w", stdout);
+    if (f) dup2(fileno(stdout), fileno(stderr));
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+}  // namespace
+
+int sweep_command(const SweepOptions& o) {
+  const SweepSpec spec = load_sweep(o.sweep);  // validates every case before anything runs
+  const fs::path out = o.out.empty() ? fs::path("runs") / fs::path(o.sweep).stem() : fs::path(o.out);
+  fs::create_directories(out / "cases");
+  const int budget = spec.threads > 0 ? spec.threads : omp_get_num_procs();
+  const int per_case = std::min(spec.threads_per_case, budget);
+  const int slots = std::max(1, budget / per_case);
+
+  std::ifstream base_in(spec.base);
+  std::stringstream base_text;
+  base_text << base_in.rdbuf();
+  std::vector<CaseState> cases;
+  for (const SweepCase& sc : expand_sweep(spec)) {
+    CaseState c;
+    c.spec = sc;
+    c.dir = out / "cases" / sc.name;
+    const RunConfig cfg = parse_run_config(base_text.str(), spec.base, sc.overrides);
+    c.bed_key = bed_cache_key(cfg);
+    c.bed_file = bed_cache_directory(cfg.bed.cache_dir) / (c.bed_key + ".bed");
+    c.done = fs::exists(c.dir / "summary.json");
+    cases.push_back(c);
+  }
+  const std::size_t reused =
+      static_cast<std::size_t>(std::count_if(cases.begin(), cases.end(), [](auto& c) { return c.done; }));
+  fmt::print(stderr, "sweep: {} cases ({} already done), {} at a time with {} thread(s) each\n",
+             cases.size(), reused, slots, per_case);
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const std::string exe = fs::read_symlink("/proc/self/exe").string();
+  const auto t0 = std::chrono::steady_clock::now();
+  std::size_t finished_now = 0;
+  auto last_report = t0;
+  for (;;) {
+    std::set<std::string> preparing;
+    int running = 0;
+    for (const auto& c : cases)
+      if (c.pid > 0) {
+        ++running;
+        if (!fs::exists(c.bed_file)) preparing.insert(c.bed_key);
+      }
+    // Start what can start: its bed is cached, or nobody is preparing that bed yet.
+    for (auto& c : cases) {
+      if (g_stop || running >= slots) break;
+      if (c.done || c.failed || c.pid > 0) continue;
+      const bool cached = fs::exists(c.bed_file);
+      if (!cached && preparing.count(c.bed_key)) continue;
+      if (!cached) preparing.insert(c.bed_key);
+      c.pid = launch(exe, RunConfig{}, spec.base, c, per_case);
+      ++running;
+    }
+    if (running == 0) break;
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR && g_stop) {
+        for (auto& c : cases)
+          if (c.pid > 0) kill(c.pid, SIGTERM);
+        continue;
+      }
+      if (errno == EINTR) continue;
+      break;
+    }
+    for (auto& c : cases)
+      if (c.pid == pid) {
+        c.pid = 0;
+        const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::exists(c.dir / "summary.json");
+        if (ok) {
+          c.done = true;
+          ++finished_now;
+        } else if (!g_stop) {
+          c.failed = true;
+          fmt::print(stderr, "sweep: case {} failed (see {})\n", c.spec.name, (c.dir / "log.txt").string());
+        }
+      }
+    if (g_stop) {
+      for (auto& c : cases)
+        if (c.pid > 0) kill(c.pid, SIGTERM);
+      continue;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (!o.quiet && now - last_report > std::chrono::seconds(1)) {
+      last_report = now;
+      std::size_t done = 0, run_now = 0;
+      for (const auto& c : cases) done += c.done, run_now += c.pid > 0;
+      const double elapsed = std::chrono::duration<double>(now - t0).count();
+      const double eta = finished_now ? elapsed / finished_now * (cases.size() - done) : 0.0;
+      fmt::print(stderr, "sweep: {}/{} done, {} running, ETA {:.0f} s\n", done, cases.size(), run_now, eta);
+    }
+  }
+  if (g_stop) {
+    fmt::print(stderr, "sweep: interrupted; run the same command again to resume\n");
+    return 130;
+  }
+
+  // Collect.
+  const std::set<std::string> gap_keys{"intruders.gap_over_d", "intruders.gap"};
+  struct Row {
+    const CaseState* c;
+    json s;
+    double gap_over_d, work, area;
+    std::string curve;
+    std::string seed;
+  };
+  std::vector<Row> rows;
+  for (const auto& c : cases) {
+    if (!c.done) continue;
+    Row r{&c, read_json(c.dir / "summary.json"), 0, 0, 0, "", ""};
+    const json& cfg = r.s["config"];
+    const double d = cfg["particles"].contains("diameter")
+                         ? cfg["particles"]["diameter"].get<double>()
+                         : 0.5 * (cfg["particles"]["diameter_min"].get<double>() +
+                                  cfg["particles"]["diameter_max"].get<double>());
+    r.gap_over_d = cfg["intruders"]["gap"].get<double>() / d;
+    r.work = r.s["work_J"].get<double>();
+    r.area = rod_reference_area(cfg["intruders"]["shape"] == "square",
+                                cfg["intruders"]["width"].get<double>(),
+                                cfg["intruders"]["length"].get<double>());
+    for (const auto& [k, v] : c.spec.varied) {
+      if (gap_keys.count(k)) continue;
+      if (k == "bed.seed") {
+        r.seed = v;
+        continue;
+      }
+      r.curve += (r.curve.empty() ? "" : ",") + k + "=" + v;
+    }
+    rows.push_back(r);
+  }
+  json curves = json::object();
+  std::map<std::string, CurveSummary> summaries;
+  std::map<std::string, std::vector<const Row*>> by_curve;
+  for (const auto& r : rows) by_curve[r.curve].push_back(&r);
+  for (const auto& [name, members] : by_curve) {
+    std::map<double, std::vector<double>> at_gap;
+    std::map<std::string, std::vector<std::pair<double, double>>> by_seed;
+    for (const Row* r : members) {
+      at_gap[std::round(r->gap_over_d * 1e9) / 1e9].push_back(r->work);
+      by_seed[r->seed].push_back({r->gap_over_d, r->work});
+    }
+    std::vector<CurvePoint> pts;
+    for (const auto& [g, ws] : at_gap) {
+      double m = 0, v = 0;
+      for (double w : ws) m += w;
+      m /= ws.size();
+      for (double w : ws) v += (w - m) * (w - m);
+      pts.push_back({g, m, ws.size() > 1 ? std::sqrt(v / (ws.size() - 1)) : 0.0, int(ws.size())});
+    }
+    std::vector<double> seed_peaks;
+    if (by_seed.size() > 1)
+      for (const auto& [seed, gw] : by_seed)
+        seed_peaks.push_back(std::max_element(gw.begin(), gw.end(), [](auto& a, auto& b) {
+                               return a.second < b.second;
+                             })->first);
+    const CurveSummary cs = summarize_curve(pts, 11.0, seed_peaks);
+    summaries[name] = cs;
+    json points = json::array();
+    for (const auto& p : pts)
+      points.push_back({{"gap_over_d", p.gap_over_d}, {"work_J", p.work}, {"work_std_J", p.spread},
+                        {"seeds", p.seeds}, {"W_over_Wstar", p.work / cs.w_star},
+                        {"W_over_A_J_per_m2", p.work / members.front()->area}});
+    curves[name.empty() ? "all" : name] = {
+        {"W_star_J", cs.w_star},
+        {"peak_gap_over_d", cs.peak_gap_over_d},
+        {"peak_gap_over_d_uncertainty", cs.peak_uncertainty},
+        {"plateau_J", cs.plateau},
+        {"plateau_points", cs.plateau_points},
+        {"plateau_from_gap_over_d", 11.0},
+        {"peak_over_plateau", cs.peak_over_plateau},
+        {"W_star_over_A_J_per_m2", cs.w_star / members.front()->area},
+        {"reference_area_m2", members.front()->area},
+        {"seed_peaks_gap_over_d", seed_peaks},
+        {"points", points}};
+  }
+  std::string csv = "case";
+  for (const auto& k : spec.keys) csv += "," + k;
+  csv += ",gap_over_d,work_J,W_over_Wstar,is_peak,W_over_A_J_per_m2,particles,wall_time_s\n";
+  for (const auto& r : rows) {
+    const CurveSummary& cs = summaries[r.curve];
+    csv += r.c->spec.name;
+    for (const auto& k : spec.keys) csv += "," + r.c->spec.varied.at(k);
+    const bool peak = std::fabs(r.gap_over_d - cs.peak_gap_over_d) < 1e-9;
+    csv += fmt::format(",{:.6g},{:.9g},{:.6g},{},{:.6g},{},{:.4g}\n", r.gap_over_d, r.work,
+                       r.work / cs.w_star, peak ? 1 : 0, r.work / r.area,
+                       r.s["particles"].get<std::size_t>(), r.s["wall_time_s"].get<double>());
+  }
+  write_text_atomically(out / "sweep.csv", csv);
+  const json sj = {{"sweep", o.sweep}, {"base", spec.base}, {"mode", spec.zip ? "zip" : "product"},
+                   {"cases", cases.size()}, {"finished", rows.size()}, {"curves", curves}};
+  write_text_atomically(out / "sweep.json", sj.dump(2) + "\n");
+  std::size_t failed = 0;
+  for (const auto& c : cases) failed += c.failed;
+  for (const auto& [name, cs] : summaries)
+    fmt::print("{}: W* = {:.4g} J at s/d = {} +- {:.2g}; plateau (s/d > 11) {}; peak/plateau {}\n",
+               name.empty() ? "curve" : name, cs.w_star, cs.peak_gap_over_d, cs.peak_uncertainty,
+               cs.plateau_points ? fmt::format("{:.4g} J", cs.plateau) : "n/a",
+               cs.plateau_points ? fmt::format("{:.3f}", cs.peak_over_plateau) : "n/a");
+  fmt::print("results in {} ({} cases{})\n", out.string(), rows.size(),
+             failed ? fmt::format(", {} FAILED", failed) : "");
+  return failed ? 1 : 0;
+}
+
+}  // namespace intrude::app

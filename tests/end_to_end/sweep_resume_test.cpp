@@ -1,0 +1,83 @@
+// A sweep killed (SIGKILL) after its first case and started again gives the same sweep.csv
+// as an uninterrupted sweep, reusing the finished case and the prepared bed.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_csv_without_timing(const fs::path& p) {
+  // Drop the last column (wall_time_s): everything else must be identical.
+  std::ifstream in(p);
+  std::string line, out;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+void write_sweep(const fs::path& dir, const std::string& name, const fs::path& beds) {
+  std::ofstream(dir / name) << "base = \"tiny.toml\"\nthreads = 1\n[vary]\n"
+                            << "\"intruders.gap_over_d\" = [0, 1, 3]\n[set]\n\"bed.cache_dir\" = \""
+                            << beds.string() << "\"\n";
+}
+
+int run_sweep(const fs::path& sweep, const fs::path& out) {
+  const std::string cmd = std::string(INTRUDE_BINARY) + " sweep " + sweep.string() + " --out " +
+                          out.string() + " --quiet > /dev/null 2>&1";
+  return WEXITSTATUS(std::system(cmd.c_str()));
+}
+
+TEST(Sweep, ResumeAfterKillEqualsUninterrupted) {
+  const fs::path dir = fs::temp_directory_path() / ("intrude_sweep_e2e_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "tiny.toml")
+      << "[particles]\ndiameter = 0.006\n[container]\nsize = [0.06, 0.05]\nfill_height = 0.045\n"
+         "[intruders]\ndepth = 0.02\n[run]\noutput_every = 20\n";
+  write_sweep(dir, "a.toml", dir / "beds_a");
+  write_sweep(dir, "b.toml", dir / "beds_b");
+  ASSERT_EQ(run_sweep(dir / "a.toml", dir / "a"), 0);
+
+  // Start b, kill it hard as soon as its first case has finished.
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string sweep = (dir / "b.toml").string(), out = (dir / "b").string();
+    execl(INTRUDE_BINARY, INTRUDE_BINARY, "sweep", sweep.c_str(), "--out", out.c_str(), "--quiet",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  bool first_done = false;
+  for (int i = 0; i < 1200 && !first_done; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (fs::exists(dir / "b" / "cases"))
+      for (const auto& e : fs::directory_iterator(dir / "b" / "cases"))
+        first_done |= fs::exists(e.path() / "summary.json");
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(first_done);
+  EXPECT_FALSE(fs::exists(dir / "b" / "sweep.csv"));  // killed before the end
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // children die with the parent
+
+  ASSERT_EQ(run_sweep(dir / "b.toml", dir / "b"), 0);
+  EXPECT_EQ(read_csv_without_timing(dir / "a" / "sweep.csv"),
+            read_csv_without_timing(dir / "b" / "sweep.csv"));
+  // One bed per distinct set of bed parameters, prepared once.
+  int beds = 0;
+  for (const auto& e : fs::directory_iterator(dir / "beds_b")) beds += e.path().extension() == ".bed";
+  EXPECT_EQ(beds, 1);
+  fs::remove_all(dir);
+}
+
+}  // namespace
