@@ -3,6 +3,9 @@
 // summary.json exists (written last and atomically), so a sweep killed at any moment and started
 // again reruns only unfinished cases; beds are cached and shared, and one bed is never prepared
 // by two cases at once. Then sweep.csv and sweep.json collect W, W/W*, the peak and plateau.
+// Under MPI (`mpirun -np K intrude sweep ...`, a file system shared by the ranks) each rank takes
+// whole cases: first the beds are prepared, each by one rank, then the remaining cases are dealt
+// out round-robin; rank 0 collects the results.
 #include <fmt/format.h>
 #include <omp.h>
 #include <signal.h>
@@ -11,6 +14,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -20,6 +24,10 @@
 #include <set>
 #include <sstream>
 #include <thread>
+
+#ifdef INTRUDE_HAVE_MPI
+#include <mpi.h>
+#endif
 
 #include "commands.hpp"
 #include "intrude/io/config.hpp"
@@ -45,7 +53,7 @@ struct CaseState {
   bool done = false, failed = false;
 };
 
-pid_t launch(const std::string& exe, const RunConfig& /*unused*/, const std::string& base,
+pid_t launch(const std::string& exe, const std::string& base,
              const CaseState& c, int threads) {
   std::vector<std::string> args{exe, "run", base};
   for (const auto& o : c.spec.overrides) {
@@ -72,6 +80,77 @@ pid_t launch(const std::string& exe, const RunConfig& /*unused*/, const std::str
     _exit(127);
   }
   return pid;
+}
+
+// Runs the given cases, `slots` at a time; a case whose bed is not cached waits while another
+// case of the same bed is preparing it. Returns false if interrupted.
+bool run_cases(std::vector<CaseState*>& todo, const std::string& base, int slots, int per_case,
+               bool quiet, std::size_t total) {
+  const std::string exe = fs::read_symlink("/proc/self/exe").string();
+  const auto t0 = std::chrono::steady_clock::now();
+  std::size_t finished_now = 0;
+  auto last_report = t0;
+  for (;;) {
+    std::set<std::string> preparing;
+    int running = 0;
+    for (const CaseState* c : todo)
+      if (c->pid > 0) {
+        ++running;
+        if (!fs::exists(c->bed_file)) preparing.insert(c->bed_key);
+      }
+    // Start what can start: its bed is cached, or nobody is preparing that bed yet.
+    for (CaseState* c : todo) {
+      if (g_stop || running >= slots) break;
+      if (c->done || c->failed || c->pid > 0) continue;
+      const bool cached = fs::exists(c->bed_file);
+      if (!cached && preparing.count(c->bed_key)) continue;
+      if (!cached) preparing.insert(c->bed_key);
+      c->pid = launch(exe, base, *c, per_case);
+      ++running;
+    }
+    if (running == 0) break;
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) {
+        if (g_stop)
+          for (CaseState* c : todo)
+            if (c->pid > 0) kill(c->pid, SIGTERM);
+        continue;
+      }
+      break;
+    }
+    for (CaseState* c : todo)
+      if (c->pid == pid) {
+        c->pid = 0;
+        const bool ok =
+            WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::exists(c->dir / "summary.json");
+        if (ok) {
+          c->done = true;
+          ++finished_now;
+        } else if (!g_stop) {
+          c->failed = true;
+          fmt::print(stderr, "sweep: case {} failed (see {})\n", c->spec.name,
+                     (c->dir / "log.txt").string());
+        }
+      }
+    if (g_stop) {
+      for (CaseState* c : todo)
+        if (c->pid > 0) kill(c->pid, SIGTERM);
+      continue;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (!quiet && now - last_report > std::chrono::seconds(1)) {
+      last_report = now;
+      std::size_t done = 0, run_now = 0, mine = 0;
+      for (const CaseState* c : todo) done += c->done, run_now += c->pid > 0, ++mine;
+      const double elapsed = std::chrono::duration<double>(now - t0).count();
+      const double eta = finished_now ? elapsed / finished_now * (mine - done) : 0.0;
+      fmt::print(stderr, "sweep: {}/{} done here ({} cases in all), {} running, ETA {:.0f} s\n",
+                 done, mine, total, run_now, eta);
+    }
+  }
+  return !g_stop;
 }
 
 json read_json(const fs::path& p) {
@@ -110,68 +189,65 @@ int sweep_command(const SweepOptions& o) {
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  const std::string exe = fs::read_symlink("/proc/self/exe").string();
-  const auto t0 = std::chrono::steady_clock::now();
-  std::size_t finished_now = 0;
-  auto last_report = t0;
-  for (;;) {
-    std::set<std::string> preparing;
-    int running = 0;
-    for (const auto& c : cases)
-      if (c.pid > 0) {
-        ++running;
-        if (!fs::exists(c.bed_file)) preparing.insert(c.bed_key);
-      }
-    // Start what can start: its bed is cached, or nobody is preparing that bed yet.
-    for (auto& c : cases) {
-      if (g_stop || running >= slots) break;
-      if (c.done || c.failed || c.pid > 0) continue;
-      const bool cached = fs::exists(c.bed_file);
-      if (!cached && preparing.count(c.bed_key)) continue;
-      if (!cached) preparing.insert(c.bed_key);
-      c.pid = launch(exe, RunConfig{}, spec.base, c, per_case);
-      ++running;
-    }
-    if (running == 0) break;
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
-    if (pid < 0) {
-      if (errno == EINTR && g_stop) {
-        for (auto& c : cases)
-          if (c.pid > 0) kill(c.pid, SIGTERM);
-        continue;
-      }
-      if (errno == EINTR) continue;
-      break;
-    }
-    for (auto& c : cases)
-      if (c.pid == pid) {
-        c.pid = 0;
-        const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::exists(c.dir / "summary.json");
-        if (ok) {
-          c.done = true;
-          ++finished_now;
-        } else if (!g_stop) {
-          c.failed = true;
-          fmt::print(stderr, "sweep: case {} failed (see {})\n", c.spec.name, (c.dir / "log.txt").string());
-        }
-      }
-    if (g_stop) {
-      for (auto& c : cases)
-        if (c.pid > 0) kill(c.pid, SIGTERM);
-      continue;
-    }
-    const auto now = std::chrono::steady_clock::now();
-    if (!o.quiet && now - last_report > std::chrono::seconds(1)) {
-      last_report = now;
-      std::size_t done = 0, run_now = 0;
-      for (const auto& c : cases) done += c.done, run_now += c.pid > 0;
-      const double elapsed = std::chrono::duration<double>(now - t0).count();
-      const double eta = finished_now ? elapsed / finished_now * (cases.size() - done) : 0.0;
-      fmt::print(stderr, "sweep: {}/{} done, {} running, ETA {:.0f} s\n", done, cases.size(), run_now, eta);
-    }
+  int rank = 0, ranks = 1;
+  bool mpi_on = false;
+#ifdef INTRUDE_HAVE_MPI
+  // Only under a launcher: a plain `intrude sweep` must not depend on an MPI runtime.
+  const bool use_mpi = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") ||
+                       std::getenv("PMIX_RANK");
+  if (use_mpi) {
+    mpi_on = true;
+    MPI_Init(nullptr, nullptr);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   }
-  if (g_stop) {
+#endif
+  bool completed = true;
+  if (ranks == 1) {
+    std::vector<CaseState*> todo;
+    for (auto& c : cases) todo.push_back(&c);
+    completed = run_cases(todo, spec.base, slots, per_case, o.quiet, cases.size());
+  } else {
+#ifdef INTRUDE_HAVE_MPI
+    // Phase 1: every bed not yet cached is prepared by one rank (with the first case using it).
+    std::vector<CaseState*> beds;
+    std::set<std::string> seen;
+    for (auto& c : cases)
+      if (!c.done && !fs::exists(c.bed_file) && seen.insert(c.bed_key).second) beds.push_back(&c);
+    std::vector<CaseState*> mine;
+    for (std::size_t k = 0; k < beds.size(); ++k)
+      if (static_cast<int>(k % ranks) == rank) mine.push_back(beds[k]);
+    completed = run_cases(mine, spec.base, slots, per_case, true, cases.size());
+    MPI_Barrier(MPI_COMM_WORLD);
+    // Phase 2: the rest, round-robin.
+    mine.clear();
+    std::size_t k = 0;
+    for (auto& c : cases) {
+      if (fs::exists(c.dir / "summary.json")) continue;
+      if (static_cast<int>(k++ % ranks) == rank) mine.push_back(&c);
+    }
+    if (completed) completed = run_cases(mine, spec.base, slots, per_case, o.quiet || rank != 0, cases.size());
+    int ok = completed ? 1 : 0, all_ok = 0;
+    MPI_Allreduce(&ok, &all_ok, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+    completed = all_ok == 1;
+#endif
+  }
+  for (auto& c : cases) c.done = fs::exists(c.dir / "summary.json");
+  (void)mpi_on;
+#ifdef INTRUDE_HAVE_MPI
+  if (ranks > 1) {
+    int failed_here = 0, failed_all = 0;
+    for (const auto& c : cases) failed_here += c.failed;
+    MPI_Reduce(&failed_here, &failed_all, 1, MPI_INT, MPI_SUM, 0, MPI_COMM_WORLD);
+    const bool collector = rank == 0;
+    MPI_Finalize();
+    if (!collector) return completed ? (failed_here ? 1 : 0) : 130;
+    for (auto& c : cases) c.failed = !c.done;
+  } else if (mpi_on) {
+    MPI_Finalize();
+  }
+#endif
+  if (!completed) {
     fmt::print(stderr, "sweep: interrupted; run the same command again to resume\n");
     return 130;
   }

@@ -80,4 +80,30 @@ TEST(Sweep, ResumeAfterKillEqualsUninterrupted) {
   fs::remove_all(dir);
 }
 
+// The same sweep under `mpirun -np 2`: ranks take whole cases, rank 0 collects; the results
+// equal the single-process sweep.
+TEST(Sweep, TwoMpiRanksEqualOneProcess) {
+  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "no mpirun";
+  const fs::path dir = fs::temp_directory_path() / ("intrude_sweep_mpi_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "tiny.toml")
+      << "[particles]\ndiameter = 0.006\n[container]\nsize = [0.06, 0.05]\nfill_height = 0.045\n"
+         "[intruders]\ndepth = 0.02\n[run]\noutput_every = 20\n";
+  for (const char* which : {"one", "two"})
+    std::ofstream(dir / (std::string(which) + ".toml"))
+        << "base = \"tiny.toml\"\nthreads = 1\n[vary]\n\"intruders.gap_over_d\" = [0, 2]\n"
+        << "\"bed.seed\" = [1, 2]\n[set]\n\"bed.cache_dir\" = \"" << (dir / which).string() << "-beds\"\n";
+  const std::string one = std::string(INTRUDE_BINARY) + " sweep " + (dir / "one.toml").string() +
+                          " --out " + (dir / "one").string() + " --quiet > /dev/null 2>&1";
+  ASSERT_EQ(WEXITSTATUS(std::system(one.c_str())), 0);
+  const std::string two = "OMPI_MCA_mpi_warn_on_fork=0 mpirun --allow-run-as-root --oversubscribe -np 2 " +
+                          std::string(INTRUDE_BINARY) + " sweep " + (dir / "two.toml").string() +
+                          " --out " + (dir / "two").string() + " --quiet > " + (dir / "mpi.log").string() + " 2>&1";
+  ASSERT_EQ(WEXITSTATUS(std::system(two.c_str())), 0) << std::ifstream(dir / "mpi.log").rdbuf();
+  EXPECT_EQ(read_csv_without_timing(dir / "one" / "sweep.csv"),
+            read_csv_without_timing(dir / "two" / "sweep.csv"));
+  fs::remove_all(dir);
+}
+
 }  // namespace
