@@ -24,6 +24,7 @@ struct SweepOptions {
   std::string sweep;
   std::string out;
   bool quiet = false;
+  bool dry_run = false;
 };
 int sweep_command(const SweepOptions& o);
 

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("sweep", sweep.sweep, "sweep TOML (see examples/paper/)")->required();
   sweep_cmd->add_option("--out", sweep.out, "output directory (default: runs/<sweep name>)");
   sweep_cmd->add_flag("--quiet", sweep.quiet, "no progress lines on stderr");
+  sweep_cmd->add_flag("--dry-run", sweep.dry_run, "validate the sweep and list its cases, run nothing");
 
   CLI11_PARSE(app, argc, argv);
   try {

@@ -162,6 +162,10 @@ json read_json(const fs::path& p) {
 
 int sweep_command(const SweepOptions& o) {
   const SweepSpec spec = load_sweep(o.sweep);  // validates every case before anything runs
+  if (o.dry_run) {
+    for (const SweepCase& c : expand_sweep(spec)) fmt::print("{}\n", c.name);
+    return 0;
+  }
   const fs::path out = o.out.empty() ? fs::path("runs") / fs::path(o.sweep).stem() : fs::path(o.out);
   fs::create_directories(out / "cases");
   const int budget = spec.threads > 0 ? spec.threads : omp_get_num_procs();

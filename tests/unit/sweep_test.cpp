@@ -86,6 +86,19 @@ TEST_F(SweepFile, ErrorsNameTheProblem) {
             std::string::npos);
 }
 
+TEST(SweepExamples, EveryShippedSweepIsValid) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(INTRUDE_SOURCE_DIR) / "examples/paper")) {
+    if (e.path().extension() != ".toml" || e.path().filename() == "reduced.toml") continue;
+    EXPECT_NO_THROW({
+      const SweepSpec s = load_sweep(e.path().string());
+      EXPECT_GT(expand_sweep(s).size(), 1u);
+    }) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 6);
+}
+
 TEST(Curve, PeakPlateauAndUncertaintyOfASyntheticCurve) {
   // W = plateau + bump at s/d = 3: peak 25 % above the plateau.
   std::vector<CurvePoint> pts;
