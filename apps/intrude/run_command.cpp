@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -58,9 +59,104 @@ BedStats bed_from_json(const json& j) {
   return s;
 }
 
+// What a checkpoint must match to be resumed: the config, except what cannot change results.
+std::string fingerprint(const RunConfig& cfg) {
+  json j = config_to_json(cfg);
+  j["run"].erase("threads");  // results are identical for any thread count
+  j["run"].erase("checkpoint_interval");
+  j["bed"].erase("cache");
+  j["bed"].erase("cache_dir");
+  return j.dump();
+}
+
+template <class T>
+void put(std::ostream& o, const T& v) {
+  o.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <class T>
+void get(std::istream& i, T& v) {
+  i.read(reinterpret_cast<char*>(&v), sizeof(T));
+  if (!i) throw std::runtime_error("checkpoint is truncated");
+}
+void put_string(std::ostream& o, const std::string& s) {
+  put(o, static_cast<std::uint64_t>(s.size()));
+  o.write(s.data(), static_cast<std::streamsize>(s.size()));
+}
+std::string get_string(std::istream& i) {
+  std::uint64_t n = 0;
+  get(i, n);
+  if (n > (1ull << 32)) throw std::runtime_error("checkpoint is corrupt");
+  std::string s(n, '\0');
+  i.read(s.data(), static_cast<std::streamsize>(n));
+  if (!i) throw std::runtime_error("checkpoint is truncated");
+  return s;
+}
+
+// Writes a checkpoint at most every run.checkpoint_interval seconds of wall time.
+class Throttle {
+ public:
+  explicit Throttle(double interval) : interval_(interval), last_(std::chrono::steady_clock::now()) {}
+  bool due() {
+    if (interval_ <= 0.0) return false;
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_).count() < interval_) return false;
+    last_ = now;
+    return true;
+  }
+
+ private:
+  double interval_;
+  std::chrono::steady_clock::time_point last_;
+};
+
+constexpr std::uint64_t kBedPartialMagic = 0x31304c5452415042ull;    // "BPARTL01"
+constexpr std::uint64_t kIntrusionMagic = 0x31304b43524e5449ull;     // "ITNRCK01"
+
+// Prepares a bed, resuming from `partial` if it holds a checkpoint of the same config, and
+// writing one there every run.checkpoint_interval seconds.
+BedStats prepare_resumable(const RunConfig& cfg, World& world, const fs::path& partial,
+                           ProgressPrinter& progress) {
+  const std::string fp = fingerprint(cfg);
+  BedResume resume;
+  bool resumed = false;
+  if (fs::exists(partial)) {
+    try {
+      std::ifstream in(partial, std::ios::binary);
+      std::uint64_t magic = 0;
+      get(in, magic);
+      if (magic == kBedPartialMagic && get_string(in) == fp) {
+        get(in, resume);
+        world.load(in);
+        resumed = true;
+        fmt::print(stderr, "intrude: resuming the bed preparation from {} (t = {:.4f} s)\n",
+                   partial.string(), world.time());
+      }
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "intrude: ignoring checkpoint {} ({})\n", partial.string(), e.what());
+    }
+    if (!resumed) world = make_container(cfg);
+  }
+  Throttle throttle(cfg.run.checkpoint_interval);
+  const BedStats stats = prepare_bed(
+      world, cfg, [&](const Progress& p) { progress(p); },
+      [&](const World& w, const BedResume& r) {
+        if (!throttle.due()) return;
+        write_atomically(partial, [&](std::ostream& o) {
+          put(o, kBedPartialMagic);
+          put_string(o, fp);
+          put(o, r);
+          w.save(o);
+        }, true);
+      },
+      resumed ? &resume : nullptr);
+  progress.finish();
+  return stats;
+}
+
 // Settled bed: from the cache when a bed with the same parameters exists, else prepared (and
 // cached). Returns whether it came from the cache.
-bool settled_bed(const RunConfig& cfg, World& world, BedStats& stats, ProgressPrinter& progress) {
+bool settled_bed(const RunConfig& cfg, World& world, BedStats& stats, ProgressPrinter& progress,
+                 const fs::path& out) {
   const std::string key = bed_cache_key(cfg);
   const fs::path dir = bed_cache_directory(cfg.bed.cache_dir);
   const fs::path bed_file = dir / (key + ".bed"), meta_file = dir / (key + ".json");
@@ -84,13 +180,15 @@ bool settled_bed(const RunConfig& cfg, World& world, BedStats& stats, ProgressPr
       world = make_container(cfg);
     }
   }
-  stats = prepare_bed(world, cfg, [&](const Progress& p) { progress(p); });
-  progress.finish();
+  const fs::path partial = cfg.bed.cache ? dir / (key + ".partial") : out / "bed.partial";
+  stats = prepare_resumable(cfg, world, partial, progress);
   if (cfg.bed.cache) {
     write_atomically(bed_file, [&](std::ostream& o) { world.save(o); }, true);
     const json m = {{"version", kVersion}, {"key", bed_key_json(cfg)}, {"bed", bed_json(stats)}};
     write_text_atomically(meta_file, m.dump(2) + "\n");
   }
+  std::error_code ec;
+  fs::remove(partial, ec);
   return false;
 }
 
@@ -124,27 +222,77 @@ int run_command(const RunOptions& o) {
   const int threads = omp_get_max_threads();
 
   ProgressPrinter progress(!o.quiet);
+  const std::string fp = fingerprint(cfg);
+  const fs::path intrusion_ckpt = out / "intrusion.checkpoint";
   World world = make_container(cfg);
   BedStats bed;
-  const bool cached = settled_bed(cfg, world, bed, progress);
-  write_text_atomically(out / "bed.csv", bed_csv(world));
+  bool cached = false;
+  IntrusionState resume_state;
+  std::vector<ForceSample> resume_samples;
+  bool resumed = false;
+  // An interrupted intrusion of the same config resumes from its last checkpoint.
+  if (fs::exists(intrusion_ckpt)) {
+    try {
+      std::ifstream in(intrusion_ckpt, std::ios::binary);
+      std::uint64_t magic = 0;
+      get(in, magic);
+      if (magic == kIntrusionMagic && get_string(in) == fp) {
+        get(in, resume_state);
+        std::uint64_t ns = 0;
+        get(in, ns);
+        resume_samples.resize(ns);
+        in.read(reinterpret_cast<char*>(resume_samples.data()),
+                static_cast<std::streamsize>(ns * sizeof(ForceSample)));
+        const json bj = json::parse(get_string(in));
+        bed = bed_from_json(bj);
+        cached = bj.value("cached", false);
+        add_rods(world, cfg);  // placeholders: load() puts them where they were
+        world.load(in);
+        resumed = true;
+        fmt::print(stderr, "intrude: resuming the intrusion from {} (depth {:.2f} mm)\n",
+                   intrusion_ckpt.string(), resume_state.prev.depth * 1e3);
+      }
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "intrude: ignoring checkpoint {} ({})\n", intrusion_ckpt.string(), e.what());
+    }
+    if (!resumed) world = make_container(cfg);
+  }
+  if (!resumed) {
+    cached = settled_bed(cfg, world, bed, progress, out);
+    write_text_atomically(out / "bed.csv", bed_csv(world));
+  }
   if (cfg.bed.packing_fraction > 0.0 && std::fabs(bed.packing_fraction - cfg.bed.packing_fraction) > 0.01)
     fmt::print(stderr,
                "intrude: warning: packing fraction {:.4f} differs from bed.packing_fraction = {} "
                "by more than 0.01; adjust bed.densify_friction (now {}; lower gives denser beds)\n",
                bed.packing_fraction, cfg.bed.packing_fraction, cfg.bed.densify_friction);
 
+  Throttle throttle(cfg.run.checkpoint_interval);
+  json bed_for_ckpt = bed_json(bed);
+  bed_for_ckpt["cached"] = cached;
+  const IntrusionResult res = run_intrusion(
+      world, cfg, bed.surface_height, [&](const Progress& p) { progress(p); },
+      [&](const World& w, const IntrusionState& st, const std::vector<ForceSample>& samples) {
+        if (!throttle.due()) return;
+        write_atomically(intrusion_ckpt, [&](std::ostream& os) {
+          put(os, kIntrusionMagic);
+          put_string(os, fp);
+          put(os, st);
+          put(os, static_cast<std::uint64_t>(samples.size()));
+          os.write(reinterpret_cast<const char*>(samples.data()),
+                  static_cast<std::streamsize>(samples.size() * sizeof(ForceSample)));
+          put_string(os, bed_for_ckpt.dump());
+          w.save(os);
+        }, true);
+      },
+      100, resumed ? &resume_state : nullptr, std::move(resume_samples));
+  progress.finish();
   std::string force_csv =
       "time_s,depth_m,fz_total_N,fx_rod0_N,fy_rod0_N,fz_rod0_N,fx_rod1_N,fy_rod1_N,fz_rod1_N\n";
-  const IntrusionResult res = run_intrusion(
-      world, cfg, bed.surface_height,
-      [&](const ForceSample& s) {
-        force_csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
-                                 s.time, s.depth, s.fz_total, s.rod[0].x, s.rod[0].y, s.rod[0].z,
-                                 s.rod[1].x, s.rod[1].y, s.rod[1].z);
-      },
-      [&](const Progress& p) { progress(p); });
-  progress.finish();
+  for (const ForceSample& smp : res.samples)
+    force_csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
+                             smp.time, smp.depth, smp.fz_total, smp.rod[0].x, smp.rod[0].y,
+                             smp.rod[0].z, smp.rod[1].x, smp.rod[1].y, smp.rod[1].z);
 
   const double n = static_cast<double>(world.particles.size());
   const double pss = res.wall_time > 0 ? n * double(res.steps) / res.wall_time : 0.0;
@@ -176,6 +324,8 @@ int run_command(const RunOptions& o) {
   write_text_atomically(out / "force.csv", force_csv);
   write_text_atomically(out / "config.toml", config_to_toml(cfg));
   write_text_atomically(out / "summary.json", summary.dump(2) + "\n");
+  std::error_code rm_ec;
+  fs::remove(intrusion_ckpt, rm_ec);  // finished: nothing left to resume
 
   fmt::print("particles {}  packing fraction {:.4f}  surface {:.2f} mm  bed {}\n",
              world.particles.size(), bed.packing_fraction, bed.surface_height * 1e3,

@@ -15,7 +15,7 @@ struct Body {
   Shape shape;
   std::uint32_t material = 0;
   Vec3 velocity;       // prescribed translation velocity, m/s
-  Vec3 reference;      // point torques are taken about (moves with the body), m
+  Vec3 reference;      // the shape's position (plane point, rod centre); torques are about it, m
   Vec3 force;          // force of the particles on the body, N
   Vec3 torque;         // torque of the particles about `reference`, N m
   double moved_since_build = 0.0;  // distance travelled since the last neighbour rebuild, m

@@ -91,4 +91,17 @@ inline void translate(Shape& s, const Vec3& dx) {
       s);
 }
 
+// Puts a shape's reference point (plane point, prism or cylinder centre) at `at`; exact, unlike
+// translating by a difference (bodies keep `reference` equal to this point).
+inline void place(Shape& s, const Vec3& at) {
+  std::visit(
+      [&](auto& shape) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(shape)>, Plane>)
+          shape.point = at;
+        else
+          shape.center = at;
+      },
+      s);
+}
+
 }  // namespace intrude

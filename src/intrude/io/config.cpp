@@ -201,6 +201,8 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   std::int64_t every = run.output_every;
   r.integer("run.output_every", every, 1, 100000000, "must be >= 1 (steps)");
   run.output_every = static_cast<int>(every);
+  r.number("run.checkpoint_interval", run.checkpoint_interval, non_negative,
+           "must be >= 0 (s of wall time; 0 disables checkpoints)");
   r.number("run.skin_over_d", run.skin_over_d, [](double v) { return v > 0.0 && v <= 2.0; },
            "must be in (0, 2]");
 
@@ -269,6 +271,7 @@ nlohmann::json config_to_json(const RunConfig& c) {
               {"threads", c.run.threads},
               {"output_every", c.run.output_every},
               {"skin_over_d", c.run.skin_over_d},
+              {"checkpoint_interval", c.run.checkpoint_interval},
               {"max_timestep_fraction", c.run.max_timestep_fraction}};
   return j;
 }
@@ -309,7 +312,7 @@ nlohmann::json bed_key_json(const RunConfig& c) {
   key["bed"].erase("cache_dir");
   key["bed"].erase("wall_margin_over_d");  // measurement only
   key["run"] = {{"timestep", c.run.timestep}, {"skin_over_d", c.run.skin_over_d}};
-  key["format"] = 1;  // bump when the bed checkpoint format or preparation changes
+  key["format"] = 2;  // bump when the bed checkpoint format or preparation changes
   return key;
 }
 

@@ -165,15 +165,16 @@ double densify_friction_for(double target) {
 
 namespace {
 
-// Steps until the settling criterion holds (after at least min_time); returns steps taken.
-std::uint64_t settle(World& world, const RunConfig& cfg, double min_time, const char* phase,
-                     const ProgressFn& progress, std::chrono::steady_clock::time_point t_start,
-                     double& ratio) {
+// Steps until the settling criterion holds, at least min_time after the phase began (at
+// simulated time t0). Checks fall every settle_check_interval from the phase start, so a run
+// resumed from a checkpoint taken at a check repeats exactly what an uninterrupted one does.
+void settle(World& world, const RunConfig& cfg, double min_time, double t0, const char* phase,
+            const ProgressFn& progress, std::chrono::steady_clock::time_point t_start,
+            double& ratio, const std::function<void()>& after_check) {
   const double dt = cfg.run.timestep;
   const auto check_steps =
       std::max<std::uint64_t>(1, static_cast<std::uint64_t>(cfg.bed.settle_check_interval / dt));
-  const double t0 = world.time();
-  const std::uint64_t s0 = world.steps_done();
+  const std::uint64_t s_start = world.steps_done();
   for (;;) {
     world.run(check_steps);
     const double t = world.time() - t0;
@@ -181,13 +182,12 @@ std::uint64_t settle(World& world, const RunConfig& cfg, double min_time, const 
     if (progress) {
       const double elapsed =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-      // Progress estimate: time toward min_time, then log10 of the energy toward the target.
+      // Progress estimate: time toward min_time, then 90 % until the energy criterion holds.
       double frac = std::min(1.0, t / std::max(min_time, 1e-9));
-      if (t >= min_time && ratio > cfg.bed.settle_energy_ratio)
-        frac = 0.9;
+      if (t >= min_time && ratio > cfg.bed.settle_energy_ratio) frac = 0.9;
+      const double done_here = double(world.steps_done() - s_start);
       progress({phase, frac, world.time(), 0.0,
-                elapsed > 0 ? world.particles.size() * double(world.steps_done()) / elapsed : 0.0,
-                elapsed, ratio});
+                elapsed > 0 ? world.particles.size() * done_here / elapsed : 0.0, elapsed, ratio});
     }
     if (t >= min_time && ratio < cfg.bed.settle_energy_ratio) break;
     if (t > cfg.bed.max_settle_time)
@@ -195,43 +195,61 @@ std::uint64_t settle(World& world, const RunConfig& cfg, double min_time, const 
           "bed did not settle within bed.max_settle_time = " + std::to_string(cfg.bed.max_settle_time) +
           " s (kinetic energy ratio " + std::to_string(ratio) + " > bed.settle_energy_ratio = " +
           std::to_string(cfg.bed.settle_energy_ratio) + ")");
+    if (after_check) after_check();
   }
-  return world.steps_done() - s0;
 }
 
 }  // namespace
 
-BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progress) {
+BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progress,
+                     const BedCheckpointFn& checkpoint, const BedResume* resume) {
   const auto t_start = std::chrono::steady_clock::now();
-  const std::uint64_t n = particle_count_for(cfg);
-  insert_particles(world, cfg, n);
-  double ztop = 0.0;
-  for (const Vec3& x : world.particles.position) ztop = std::max(ztop, x.z);
-  // Grains need at least the free-fall time from the top of the column to land.
-  const double fall_time = std::sqrt(2.0 * ztop / 9.81);
-
-  const bool densify = cfg.bed.packing_fraction > 0.0;
-  BedStats stats;
-  double ratio = 0.0;
-  world.setup();
-  if (densify) {
+  BedResume state;
+  if (resume) {
+    state = *resume;  // the world was loaded from the checkpoint by the caller
+  } else {
+    insert_particles(world, cfg, particle_count_for(cfg));
+    double ztop = 0.0;
+    for (const Vec3& x : world.particles.position) ztop = std::max(ztop, x.z);
+    // Grains need at least the free-fall time from the top of the column to land.
+    state.fall_time = std::sqrt(2.0 * ztop / 9.81);
+    world.setup();
+  }
+  struct Phase {
+    const char* name;
+    double min_time;
+    double friction_particles, friction_walls;
+  };
+  std::vector<Phase> phases;
+  if (cfg.bed.packing_fraction > 0.0) {
     // Densification: settle with reduced friction (grains slide into denser random packings),
     // then restore the real friction and settle again.
-    world.materials.set_interaction(kParticleMaterial, kParticleMaterial,
-                                    cfg.particles.restitution, cfg.bed.densify_friction);
-    world.materials.set_interaction(kParticleMaterial, kWallMaterial, cfg.walls.restitution,
-                                    cfg.bed.densify_friction);
-    stats.steps += settle(world, cfg, 1.5 * fall_time, "densify", progress, t_start, ratio);
-    world.materials.set_interaction(kParticleMaterial, kParticleMaterial,
-                                    cfg.particles.restitution, cfg.particles.friction);
-    world.materials.set_interaction(kParticleMaterial, kWallMaterial, cfg.walls.restitution,
-                                    cfg.walls.friction);
-    stats.steps += settle(world, cfg, 0.02, "settle", progress, t_start, ratio);
+    phases.push_back({"densify", 1.5 * state.fall_time, cfg.bed.densify_friction, cfg.bed.densify_friction});
+    phases.push_back({"settle", 0.02, cfg.particles.friction, cfg.walls.friction});
   } else {
-    stats.steps += settle(world, cfg, 1.5 * fall_time, "pour", progress, t_start, ratio);
+    phases.push_back({"pour", 1.5 * state.fall_time, cfg.particles.friction, cfg.walls.friction});
   }
+  double ratio = 0.0;
+  for (; state.phase < static_cast<int>(phases.size()); ++state.phase) {
+    const Phase& ph = phases[static_cast<std::size_t>(state.phase)];
+    world.materials.set_interaction(kParticleMaterial, kParticleMaterial,
+                                    cfg.particles.restitution, ph.friction_particles);
+    world.materials.set_interaction(kParticleMaterial, kWallMaterial, cfg.walls.restitution,
+                                    ph.friction_walls);
+    if (!resume || state.phase != resume->phase) state.phase_start_time = world.time();
+    settle(world, cfg, ph.min_time, state.phase_start_time, ph.name, progress, t_start, ratio, [&] {
+      if (!checkpoint) return;
+      BedResume now = state;
+      now.wall_time_before =
+          state.wall_time_before +
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      checkpoint(world, now);
+    });
+  }
+  BedStats stats;
+  stats.steps = world.steps_done();
   stats.simulated_time = world.time();
-  stats.wall_time =
+  stats.wall_time = state.wall_time_before +
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   stats.energy_ratio = ratio;
   const BedMeasurement m =

@@ -54,8 +54,21 @@ void insert_particles(World& world, const RunConfig& cfg, std::uint64_t count);
 // calibrated range [0.05, 0.5].
 double densify_friction_for(double target_packing_fraction);
 
-// Inserts, pours and settles; returns what was measured.
-BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progress);
+// Where a bed preparation stands, for checkpoints: the phase (densify/settle or pour), when it
+// began, the free-fall time, and the wall time spent before this process.
+struct BedResume {
+  int phase = 0;
+  double phase_start_time = 0.0;  // s, simulated
+  double fall_time = 0.0;         // s
+  double wall_time_before = 0.0;  // s
+};
+// Called after every settling check (the caller decides how often to write a checkpoint).
+using BedCheckpointFn = std::function<void(const World&, const BedResume&)>;
+
+// Inserts, pours and settles; returns what was measured. With `resume`, `world` holds the state
+// loaded from a checkpoint and preparation continues from there, bit for bit.
+BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progress,
+                     const BedCheckpointFn& checkpoint = {}, const BedResume* resume = nullptr);
 
 // Mean kinetic energy per grain over m g d of the mean grain (the settling criterion).
 double settling_energy_ratio(const World& world, const RunConfig& cfg);

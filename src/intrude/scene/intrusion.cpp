@@ -22,7 +22,8 @@ double add_rods(World& world, const RunConfig& cfg) {
   const double rmax = 0.5 * cfg.particles.largest_diameter();
   const double top = highest_grain_top(world.particles, xc - half_l - rmax, xc + half_l + rmax,
                                        y0 - half_w - rmax, y1 + half_w + rmax);
-  const double bottom = top + in.start_clearance;
+  // No grain under the rods (an empty world, e.g. placeholders before a checkpoint is loaded).
+  const double bottom = (top > -1e300 ? top : 0.0) + in.start_clearance;
   const double zc = bottom + half_w;
   for (int r = 0; r < 2; ++r) {
     Body b;
@@ -41,57 +42,78 @@ double add_rods(World& world, const RunConfig& cfg) {
 }
 
 IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface_height,
-                              const SampleFn& on_sample, const ProgressFn& progress) {
+                              const ProgressFn& progress, const IntrusionCheckpointFn& checkpoint,
+                              std::uint64_t checkpoint_every, const IntrusionState* resume,
+                              std::vector<ForceSample> resume_samples) {
   using Clock = std::chrono::steady_clock;
   const auto t_start = Clock::now();
-  const StageTimes times0 = world.stage_times();
-  IntrusionResult res;
-  res.start_bottom_z = add_rods(world, cfg);
-  const std::size_t rod0 = world.bodies.size() - 2, rod1 = world.bodies.size() - 1;
   const double speed = cfg.intruders.speed, dt = cfg.run.timestep;
-  const double depth0 = surface_height - res.start_bottom_z;  // negative: starts above
-  const auto steps = static_cast<std::uint64_t>(std::ceil((cfg.intruders.depth - depth0) / (speed * dt) - 1e-9));
-  const double t0 = world.time();
-
+  IntrusionState st;
+  IntrusionResult res;
+  if (resume) {
+    st = *resume;
+    res.samples = std::move(resume_samples);
+  } else {
+    st.times_at_start = world.stage_times();
+    st.start_bottom_z = add_rods(world, cfg);
+    st.depth0 = surface_height - st.start_bottom_z;  // negative: starts above the surface
+    st.steps = static_cast<std::uint64_t>(
+        std::ceil((cfg.intruders.depth - st.depth0) / (speed * dt) - 1e-9));
+  }
+  const std::size_t rod0 = world.bodies.size() - 2, rod1 = world.bodies.size() - 1;
   auto sample = [&](std::uint64_t s) {
     ForceSample fs;
-    fs.time = world.time() - t0;
-    fs.depth = depth0 + speed * dt * static_cast<double>(s);
+    fs.time = dt * static_cast<double>(s);
+    fs.depth = st.depth0 + speed * dt * static_cast<double>(s);
     fs.rod = {world.bodies[rod0].force, world.bodies[rod1].force};
     fs.fz_total = fs.rod[0].z + fs.rod[1].z;
     return fs;
   };
-  ForceSample prev = sample(0);
-  if (on_sample) on_sample(prev);
+  if (!resume) {
+    st.prev = sample(0);
+    res.samples.push_back(st.prev);
+  }
   auto last_report = Clock::now();
-  for (std::uint64_t s = 1; s <= steps; ++s) {
+  const auto every = static_cast<std::uint64_t>(cfg.run.output_every);
+  while (st.step < st.steps) {
     world.step();
-    const ForceSample cur = sample(s);
+    ++st.step;
+    const ForceSample cur = sample(st.step);
     // Trapezoid over this step's depth increment, split at the free surface and clipped at
     // z_f (the last step may end up to one step beyond it).
-    const double mean_f = 0.5 * (cur.fz_total + prev.fz_total);
-    const double below_lo = std::max(prev.depth, 0.0);
+    const double mean_f = 0.5 * (cur.fz_total + st.prev.fz_total);
+    const double below_lo = std::max(st.prev.depth, 0.0);
     const double below_hi = std::min(cur.depth, cfg.intruders.depth);
-    if (below_hi > below_lo) res.work += mean_f * (below_hi - below_lo);
+    if (below_hi > below_lo) st.work += mean_f * (below_hi - below_lo);
     const double above_hi = std::min(cur.depth, 0.0);
-    if (above_hi > prev.depth) res.work_above_surface += mean_f * (above_hi - prev.depth);
-    res.peak_force = std::max(res.peak_force, cur.fz_total);
-    if (on_sample && (s % static_cast<std::uint64_t>(cfg.run.output_every) == 0 || s == steps))
-      on_sample(cur);
-    prev = cur;
-    if (progress && (s == steps || Clock::now() - last_report > std::chrono::seconds(2))) {
+    if (above_hi > st.prev.depth) st.work_above_surface += mean_f * (above_hi - st.prev.depth);
+    st.peak_force = std::max(st.peak_force, cur.fz_total);
+    if (st.step % every == 0 || st.step == st.steps) res.samples.push_back(cur);
+    st.prev = cur;
+    if (checkpoint && st.step % checkpoint_every == 0 && st.step < st.steps) {
+      IntrusionState now = st;
+      now.wall_time_before += std::chrono::duration<double>(Clock::now() - t_start).count();
+      checkpoint(world, now, res.samples);
+    }
+    if (progress && (st.step == st.steps || Clock::now() - last_report > std::chrono::seconds(2))) {
       last_report = Clock::now();
       const double elapsed = std::chrono::duration<double>(last_report - t_start).count();
-      progress({"intrude", double(s) / double(steps), world.time(), cur.depth,
-                elapsed > 0 ? world.particles.size() * double(s) / elapsed : 0.0, elapsed});
+      const double done_here = resume ? double(st.step - resume->step) : double(st.step);
+      progress({"intrude", double(st.step) / double(st.steps), world.time(), cur.depth,
+                elapsed > 0 ? world.particles.size() * done_here / elapsed : 0.0, elapsed});
     }
   }
-  res.steps = steps;
-  res.final_depth = prev.depth;
-  res.wall_time = std::chrono::duration<double>(Clock::now() - t_start).count();
+  res.work = st.work;
+  res.work_above_surface = st.work_above_surface;
+  res.peak_force = st.peak_force;
+  res.start_bottom_z = st.start_bottom_z;
+  res.steps = st.steps;
+  res.final_depth = st.prev.depth;
+  res.wall_time = st.wall_time_before + std::chrono::duration<double>(Clock::now() - t_start).count();
   const StageTimes& t1 = world.stage_times();
-  res.stage_times = {t1.neighbor - times0.neighbor, t1.pair - times0.pair,
-                     t1.boundary - times0.boundary, t1.integrate - times0.integrate};
+  const StageTimes& t0 = st.times_at_start;
+  res.stage_times = {t1.neighbor - t0.neighbor, t1.pair - t0.pair, t1.boundary - t0.boundary,
+                     t1.integrate - t0.integrate};
   return res;
 }
 

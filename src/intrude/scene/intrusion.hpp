@@ -18,7 +18,21 @@ struct ForceSample {
   double fz_total;           // N, grains on both rods, z up
   std::array<Vec3, 2> rod;   // N, grains on each rod
 };
-using SampleFn = std::function<void(const ForceSample&)>;
+
+// Where an intrusion stands, for checkpoints (plain data: written and read as bytes).
+struct IntrusionState {
+  std::uint64_t step = 0;          // steps done of the intrusion
+  std::uint64_t steps = 0;         // total steps to z_f
+  double depth0 = 0.0;             // m, depth at step 0
+  double start_bottom_z = 0.0;     // m
+  double work = 0.0, work_above_surface = 0.0, peak_force = 0.0;
+  double wall_time_before = 0.0;   // s spent before this process
+  ForceSample prev{};              // the sample of the last step
+  StageTimes times_at_start{};     // the world's stage times when the intrusion began
+};
+// Called every `checkpoint_every` steps (the caller decides how often to write one).
+using IntrusionCheckpointFn =
+    std::function<void(const World&, const IntrusionState&, const std::vector<ForceSample>&)>;
 
 struct IntrusionResult {
   double work = 0.0;               // J, depth 0 .. z_f
@@ -29,6 +43,7 @@ struct IntrusionResult {
   std::uint64_t steps = 0;
   double wall_time = 0.0;          // s
   StageTimes stage_times;          // of the intrusion alone
+  std::vector<ForceSample> samples;  // step 0, every run.output_every steps, and the last step
 };
 
 // Adds the two rods to a settled-bed world (bodies 5 and 6). Returns the rods' bottom height.
@@ -37,7 +52,14 @@ double add_rods(World& world, const RunConfig& cfg);
 // Rod centre positions (x, y) for a config: {x, y0, y1}.
 std::array<double, 3> rod_centres(const RunConfig& cfg);
 
+// Runs the intrusion on a settled-bed world (adds the rods). With `resume`, `world` already
+// holds rods and state loaded from a checkpoint together with `resume_samples`, and the run
+// continues bit for bit.
 IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface_height,
-                              const SampleFn& on_sample, const ProgressFn& progress);
+                              const ProgressFn& progress,
+                              const IntrusionCheckpointFn& checkpoint = {},
+                              std::uint64_t checkpoint_every = 2000,
+                              const IntrusionState* resume = nullptr,
+                              std::vector<ForceSample> resume_samples = {});
 
 }  // namespace intrude

@@ -74,6 +74,7 @@ struct RunSpec {
   int output_every = 10;              // steps between force.csv rows
   double skin_over_d = 0.25;          // Verlet skin in smallest diameters
   double max_timestep_fraction = 0.2; // of the Rayleigh time
+  double checkpoint_interval = 300.0;  // s of wall time between checkpoints (0: none)
 };
 
 struct RunConfig {

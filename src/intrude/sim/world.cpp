@@ -308,7 +308,7 @@ void read_vec(std::istream& in, std::vector<T>& a) {
   if (!in) throw std::runtime_error("checkpoint is truncated");
 }
 
-constexpr std::uint64_t kCheckpointMagic = 0x31304b4350524e49ull;  // "INRPCK01"
+constexpr std::uint64_t kCheckpointMagic = 0x32304b4350524e49ull;  // "INRPCK02"
 
 }  // namespace
 
@@ -361,6 +361,7 @@ void World::save(std::ostream& out) const {
   write_vec(out, boundary_.body);
   write_vec(out, boundary_.spring);
   write_vec(out, position_at_build_);
+  write_pod(out, times_);
   const std::uint64_t nb = bodies.size();
   write_pod(out, nb);
   for (const Body& b : bodies) {
@@ -404,6 +405,7 @@ void World::load(std::istream& in) {
   read_vec(in, boundary_.body);
   read_vec(in, boundary_.spring);
   read_vec(in, position_at_build_);
+  read_pod(in, times_);
   std::uint64_t nb = 0;
   read_pod(in, nb);
   if (nb != bodies.size())
@@ -412,7 +414,7 @@ void World::load(std::istream& in) {
   for (Body& b : bodies) {
     Vec3 reference;
     read_pod(in, reference);
-    translate(b.shape, reference - b.reference);
+    place(b.shape, reference);
     b.reference = reference;
     read_pod(in, b.velocity);
     read_pod(in, b.force);
