@@ -51,6 +51,8 @@ intrude_module(io SOURCES src/intrude/io/config.cpp src/intrude/io/scene_file.cp
                src/intrude/io/toml_reader.cpp
                DEPS intrude_scene tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json)
 
+intrude_module(analysis SOURCES src/intrude/analysis/snapshot.cpp src/intrude/analysis/fields.cpp
+               DEPS intrude_sim)
 intrude_module(sweep SOURCES src/intrude/sweep/sweep.cpp DEPS intrude_io)
 
 add_subdirectory(apps/intrude)

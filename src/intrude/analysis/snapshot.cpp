@@ -1,0 +1,166 @@
+// Snapshot capture from a World, and the compact binary snapshot format.
+#include "intrude/analysis/snapshot.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "intrude/sim/world.hpp"
+
+namespace intrude {
+
+Snapshot capture_snapshot(const World& w, double depth, const std::string& label,
+                          const std::vector<RodGeometry>& rods) {
+  Snapshot s;
+  s.time = w.time();
+  s.depth = depth;
+  s.label = label;
+  s.rods = rods;
+  const Particles& p = w.particles;
+  const std::size_t n = p.size();
+  std::vector<std::uint32_t> slot(n);
+  for (std::size_t k = 0; k < n; ++k) slot[p.id[k]] = static_cast<std::uint32_t>(k);
+  s.id.resize(n);
+  s.position.resize(n);
+  s.velocity.resize(n);
+  s.angular_velocity.resize(n);
+  s.radius.resize(n);
+  for (std::uint32_t id = 0; id < n; ++id) {
+    const std::size_t k = slot[id];
+    s.id[id] = id;
+    s.position[id] = p.position[k];
+    s.velocity[id] = p.velocity[k];
+    s.angular_velocity[id] = p.angular_velocity[k];
+    s.radius[id] = p.radius[k];
+  }
+  for (const Body& b : w.bodies) s.body_names.push_back(b.name);
+  // Particle pairs in contact: the per-pair forces of the last force pass.
+  const PairList& l = w.pair_list();
+  const auto& pf = w.pair_forces();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
+      const std::uint32_t j = l.partner[k];
+      const Vec3 d = p.position[i] - p.position[j];
+      const double dist = norm(d);
+      const double overlap = p.radius[i] + p.radius[j] - dist;
+      if (overlap <= 0.0) continue;
+      const Vec3 nrm = (1.0 / dist) * d;
+      const double fn = dot(pf[k], nrm);
+      ContactRecord c;
+      c.a = p.id[i];
+      c.b = p.id[j];
+      c.point = p.position[j] + (p.radius[j] - 0.5 * overlap) * nrm;
+      c.normal_force = std::fabs(fn);
+      c.tangential_force = pf[k] - fn * nrm;
+      s.contacts.push_back(c);
+    }
+  const BoundaryList& bl = w.boundary_list();
+  const auto& bf = w.boundary_forces();
+  for (std::size_t e = 0; e < bl.size(); ++e) {
+    const std::uint32_t k = bl.particle[e];
+    const SurfacePoint sp = closest_point(w.bodies[bl.body[e]].shape, p.position[k]);
+    const double overlap = p.radius[k] - sp.distance;
+    if (overlap <= 0.0) continue;
+    const double fn = dot(bf[e], sp.normal);
+    ContactRecord c;
+    c.a = p.id[k];
+    c.b = -static_cast<std::int64_t>(bl.body[e]) - 1;
+    c.point = p.position[k] - (p.radius[k] - 0.5 * overlap) * sp.normal;
+    c.normal_force = std::fabs(fn);
+    c.tangential_force = bf[e] - fn * sp.normal;
+    s.contacts.push_back(c);
+  }
+  return s;
+}
+
+namespace {
+
+constexpr std::uint64_t kSnapshotMagic = 0x3130504e53525449ull;  // "ITRSNP01"
+
+template <class T>
+void put(std::ostream& o, const T& v) {
+  o.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <class T>
+void get(std::istream& i, T& v) {
+  i.read(reinterpret_cast<char*>(&v), sizeof(T));
+  if (!i) throw std::runtime_error("snapshot is truncated");
+}
+template <class T>
+void put_vec(std::ostream& o, const std::vector<T>& a) {
+  put(o, static_cast<std::uint64_t>(a.size()));
+  o.write(reinterpret_cast<const char*>(a.data()), static_cast<std::streamsize>(a.size() * sizeof(T)));
+}
+template <class T>
+void get_vec(std::istream& i, std::vector<T>& a) {
+  std::uint64_t n = 0;
+  get(i, n);
+  if (n > (1ull << 34)) throw std::runtime_error("snapshot is corrupt");
+  a.resize(n);
+  i.read(reinterpret_cast<char*>(a.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  if (!i) throw std::runtime_error("snapshot is truncated");
+}
+void put_string(std::ostream& o, const std::string& s) {
+  put(o, static_cast<std::uint64_t>(s.size()));
+  o.write(s.data(), static_cast<std::streamsize>(s.size()));
+}
+std::string get_string(std::istream& i) {
+  std::uint64_t n = 0;
+  get(i, n);
+  if (n > 4096) throw std::runtime_error("snapshot is corrupt");
+  std::string s(n, '\0');
+  i.read(s.data(), static_cast<std::streamsize>(n));
+  if (!i) throw std::runtime_error("snapshot is truncated");
+  return s;
+}
+
+}  // namespace
+
+void write_snapshot(const std::string& path, const Snapshot& s) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
+    if (!o) throw std::runtime_error("cannot write '" + tmp + "'");
+    put(o, kSnapshotMagic);
+    put(o, s.time);
+    put(o, s.depth);
+    put_string(o, s.label);
+    put_vec(o, s.id);
+    put_vec(o, s.position);
+    put_vec(o, s.velocity);
+    put_vec(o, s.angular_velocity);
+    put_vec(o, s.radius);
+    put_vec(o, s.contacts);
+    put_vec(o, s.rods);
+    put(o, static_cast<std::uint64_t>(s.body_names.size()));
+    for (const auto& b : s.body_names) put_string(o, b);
+    if (!o) throw std::runtime_error("error writing '" + tmp + "'");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+Snapshot read_snapshot(const std::string& path) {
+  std::ifstream i(path, std::ios::binary);
+  if (!i) throw std::runtime_error("cannot read snapshot '" + path + "'");
+  std::uint64_t magic = 0;
+  get(i, magic);
+  if (magic != kSnapshotMagic) throw std::runtime_error("'" + path + "' is not an intrude snapshot");
+  Snapshot s;
+  get(i, s.time);
+  get(i, s.depth);
+  s.label = get_string(i);
+  get_vec(i, s.id);
+  get_vec(i, s.position);
+  get_vec(i, s.velocity);
+  get_vec(i, s.angular_velocity);
+  get_vec(i, s.radius);
+  get_vec(i, s.contacts);
+  get_vec(i, s.rods);
+  std::uint64_t nb = 0;
+  get(i, nb);
+  if (nb > 1024) throw std::runtime_error("snapshot is corrupt");
+  for (std::uint64_t k = 0; k < nb; ++k) s.body_names.push_back(get_string(i));
+  return s;
+}
+
+}  // namespace intrude
