@@ -18,6 +18,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(ZLIB REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
 if(INTRUDE_SANITIZE)
@@ -48,8 +49,9 @@ intrude_module(scene SOURCES src/intrude/scene/bed.cpp src/intrude/scene/intrusi
                DEPS intrude_sim)
 intrude_module(io SOURCES src/intrude/io/config.cpp src/intrude/io/scene_file.cpp
                src/intrude/io/files.cpp src/intrude/io/progress.cpp
-               src/intrude/io/toml_reader.cpp
-               DEPS intrude_scene tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json)
+               src/intrude/io/toml_reader.cpp src/intrude/io/vtk.cpp
+               DEPS intrude_scene tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
+               ZLIB::ZLIB)
 
 intrude_module(analysis SOURCES src/intrude/analysis/snapshot.cpp src/intrude/analysis/fields.cpp
                DEPS intrude_sim)
