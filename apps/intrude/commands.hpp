@@ -28,4 +28,10 @@ struct SweepOptions {
 };
 int sweep_command(const SweepOptions& o);
 
+struct AnalyzeOptions {
+  std::string dir;
+  bool quiet = false;
+};
+int analyze_command(const AnalyzeOptions& o);
+
 }  // namespace intrude::app

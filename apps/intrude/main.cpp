@@ -34,11 +34,17 @@ int main(int argc, char** argv) {
   sweep_cmd->add_flag("--quiet", sweep.quiet, "no progress lines on stderr");
   sweep_cmd->add_flag("--dry-run", sweep.dry_run, "validate the sweep and list its cases, run nothing");
 
+  intrude::app::AnalyzeOptions analyze;
+  auto* analyze_cmd = app.add_subcommand("analyze", "velocity profiles, strain rate, force statistics of a run or sweep");
+  analyze_cmd->add_option("dir", analyze.dir, "run directory or sweep directory")->required();
+  analyze_cmd->add_flag("--quiet", analyze.quiet, "print nothing");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd) return intrude::app::run_command(run);
     if (*sim_cmd) return intrude::app::simulate_command(sim);
     if (*sweep_cmd) return intrude::app::sweep_command(sweep);
+    if (*analyze_cmd) return intrude::app::analyze_command(analyze);
   } catch (const intrude::ConfigError& e) {
     std::fprintf(stderr, "intrude: %s\n", e.what());
     return 2;

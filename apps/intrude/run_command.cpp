@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -12,10 +13,12 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "intrude/analysis/snapshot.hpp"
 #include "intrude/core/version.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/io/files.hpp"
 #include "intrude/io/progress.hpp"
+#include "intrude/io/vtk.hpp"
 #include "intrude/scene/bed.hpp"
 #include "intrude/scene/intrusion.hpp"
 #include "intrude/scene/measure.hpp"
@@ -66,6 +69,7 @@ std::string fingerprint(const RunConfig& cfg) {
   j["run"].erase("checkpoint_interval");
   j["bed"].erase("cache");
   j["bed"].erase("cache_dir");
+  j.erase("output");  // what is written, not what is simulated
   return j.dump();
 }
 
@@ -207,6 +211,41 @@ std::string bed_csv(const World& w) {
   return s;
 }
 
+// The rods as the snapshot describes them (empty before they exist).
+std::vector<RodGeometry> rod_geometry(const World& w, const RunConfig& cfg) {
+  std::vector<RodGeometry> rods;
+  for (const Body& b : w.bodies)
+    if (b.name.rfind("rod", 0) == 0)
+      rods.push_back({cfg.intruders.shape == IntruderShape::kSquare, b.reference,
+                      cfg.intruders.width, cfg.intruders.length});
+  return rods;
+}
+
+void save_snapshot(const fs::path& dir, const World& w, const RunConfig& cfg, double depth,
+                   const std::string& label) {
+  fs::create_directories(dir);
+  const Snapshot s = capture_snapshot(w, depth, label, rod_geometry(w, cfg));
+  write_snapshot((dir / (label + ".snap")).string(), s);
+  write_particles_vtu((dir / (label + "_particles.vtu")).string(), s);
+  write_contacts_vtu((dir / (label + "_contacts.vtu")).string(), s);
+  write_rods_vtu((dir / (label + "_rods.vtu")).string(), s);
+}
+
+// ParaView series over every snapshot on disk, ordered by simulated time.
+void write_snapshot_series(const fs::path& dir) {
+  if (!fs::exists(dir)) return;
+  std::vector<std::pair<double, std::string>> labels;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".snap")
+      labels.push_back({read_snapshot(e.path().string()).time, e.path().stem().string()});
+  std::sort(labels.begin(), labels.end());
+  for (const char* kind : {"particles", "contacts", "rods"}) {
+    std::vector<std::pair<double, std::string>> entries;
+    for (const auto& [t, label] : labels) entries.push_back({t, label + "_" + kind + ".vtu"});
+    write_pvd((dir / (std::string(kind) + ".pvd")).string(), entries);
+  }
+}
+
 }  // namespace
 
 int run_command(const RunOptions& o) {
@@ -257,9 +296,11 @@ int run_command(const RunOptions& o) {
     }
     if (!resumed) world = make_container(cfg);
   }
+  const fs::path snapshot_dir = out / "snapshots";
   if (!resumed) {
     cached = settled_bed(cfg, world, bed, progress, out);
     write_text_atomically(out / "bed.csv", bed_csv(world));
+    if (cfg.output.snapshots) save_snapshot(snapshot_dir, world, cfg, 0.0, "rest");
   }
   if (cfg.bed.packing_fraction > 0.0 && std::fabs(bed.packing_fraction - cfg.bed.packing_fraction) > 0.01)
     fmt::print(stderr,
@@ -285,8 +326,13 @@ int run_command(const RunOptions& o) {
           w.save(os);
         }, true);
       },
-      100, resumed ? &resume_state : nullptr, std::move(resume_samples));
+      100, resumed ? &resume_state : nullptr, std::move(resume_samples),
+      [&](const World& w, double depth) {
+        if (cfg.output.snapshots)
+          save_snapshot(snapshot_dir, w, cfg, depth, fmt::format("z{:.2f}cm", depth * 100.0));
+      });
   progress.finish();
+  if (cfg.output.snapshots) write_snapshot_series(snapshot_dir);
   std::string force_csv =
       "time_s,depth_m,fz_total_N,fx_rod0_N,fy_rod0_N,fz_rod0_N,fx_rod1_N,fy_rod1_N,fz_rod1_N\n";
   for (const ForceSample& smp : res.samples)

@@ -130,7 +130,7 @@ ForceStatistics normal_force_statistics(const Snapshot& s, double bin_width, dou
       sum += c.normal_force;
       ++st.contacts;
     }
-  if (st.contacts == 0) return st;
+  if (st.contacts == 0 || !(sum > 0.0)) return st;
   st.mean = sum / static_cast<double>(st.contacts);
   const int nbins = static_cast<int>(std::ceil(max_ratio / bin_width));
   std::vector<double> counts(nbins, 0.0);
@@ -140,7 +140,7 @@ ForceStatistics normal_force_statistics(const Snapshot& s, double bin_width, dou
     const double ratio = c.normal_force / st.mean;
     if (ratio > strong_factor) ++st.very_strong;
     const int b = static_cast<int>(ratio / bin_width);
-    if (b < nbins)
+    if (b >= 0 && b < nbins)
       counts[b] += 1.0;
     else
       ++beyond;

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -206,6 +207,19 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   r.number("run.skin_over_d", run.skin_over_d, [](double v) { return v > 0.0 && v <= 2.0; },
            "must be in (0, 2]");
 
+  r.boolean("output.snapshots", c.output.snapshots);
+  if (const toml::node* n = r.get("output.snapshot_depths")) {
+    const toml::array* a = n->as_array();
+    if (!a) fail("output.snapshot_depths", describe(*n), "must be a list of depths in metres");
+    c.output.snapshot_depths.clear();
+    for (const auto& v : *a) {
+      if (!v.is_number() || v.value<double>().value() < 0.0)
+        fail("output.snapshot_depths", describe(*n), "must be a list of depths >= 0 in metres");
+      c.output.snapshot_depths.push_back(v.value<double>().value());
+    }
+    std::sort(c.output.snapshot_depths.begin(), c.output.snapshot_depths.end());
+  }
+
   r.reject_unknown();
   return c;
 }
@@ -267,6 +281,7 @@ nlohmann::json config_to_json(const RunConfig& c) {
               {"wall_margin_over_d", b.wall_margin_over_d},
               {"cache", b.cache},
               {"cache_dir", b.cache_dir}};
+  j["output"] = {{"snapshots", c.output.snapshots}, {"snapshot_depths", c.output.snapshot_depths}};
   j["run"] = {{"timestep", c.run.timestep},
               {"threads", c.run.threads},
               {"output_every", c.run.output_every},
@@ -288,9 +303,12 @@ std::string config_to_toml(const RunConfig& c) {
       out << k << " = ";
       if (v.is_string())
         out << v.dump();
-      else if (v.is_array())
-        out << "[" << fmt::format("{}", v[0].get<double>()) << ", "
-            << fmt::format("{}", v[1].get<double>()) << "]";
+      else if (v.is_array()) {
+        out << "[";
+        for (std::size_t e = 0; e < v.size(); ++e)
+          out << (e ? ", " : "") << fmt::format("{}", v[e].get<double>());
+        out << "]";
+      }
       else if (v.is_number_float())
         out << fmt::format("{}", v.get<double>());  // shortest round-trip representation
       else
@@ -312,7 +330,7 @@ nlohmann::json bed_key_json(const RunConfig& c) {
   key["bed"].erase("cache_dir");
   key["bed"].erase("wall_margin_over_d");  // measurement only
   key["run"] = {{"timestep", c.run.timestep}, {"skin_over_d", c.run.skin_over_d}};
-  key["format"] = 2;  // bump when the bed checkpoint format or preparation changes
+  key["format"] = 3;  // bump when the bed checkpoint format or preparation changes
   return key;
 }
 

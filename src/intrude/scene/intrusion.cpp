@@ -44,7 +44,8 @@ double add_rods(World& world, const RunConfig& cfg) {
 IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface_height,
                               const ProgressFn& progress, const IntrusionCheckpointFn& checkpoint,
                               std::uint64_t checkpoint_every, const IntrusionState* resume,
-                              std::vector<ForceSample> resume_samples) {
+                              std::vector<ForceSample> resume_samples,
+                              const SnapshotFn& snapshot) {
   using Clock = std::chrono::steady_clock;
   const auto t_start = Clock::now();
   const double speed = cfg.intruders.speed, dt = cfg.run.timestep;
@@ -89,6 +90,10 @@ IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface
     if (above_hi > st.prev.depth) st.work_above_surface += mean_f * (above_hi - st.prev.depth);
     st.peak_force = std::max(st.peak_force, cur.fz_total);
     if (st.step % every == 0 || st.step == st.steps) res.samples.push_back(cur);
+    // Snapshots at the first step reaching each requested depth (stateless: resumes cleanly).
+    if (snapshot)
+      for (double zs : cfg.output.snapshot_depths)
+        if (st.prev.depth < zs && cur.depth >= zs) snapshot(world, cur.depth);
     st.prev = cur;
     if (checkpoint && st.step % checkpoint_every == 0 && st.step < st.steps) {
       IntrusionState now = st;

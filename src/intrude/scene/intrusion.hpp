@@ -30,6 +30,8 @@ struct IntrusionState {
   ForceSample prev{};              // the sample of the last step
   StageTimes times_at_start{};     // the world's stage times when the intrusion began
 };
+// Called after the step at which the rods reach each depth of `snapshot_depths`.
+using SnapshotFn = std::function<void(const World&, double depth)>;
 // Called every `checkpoint_every` steps (the caller decides how often to write one).
 using IntrusionCheckpointFn =
     std::function<void(const World&, const IntrusionState&, const std::vector<ForceSample>&)>;
@@ -60,6 +62,7 @@ IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface
                               const IntrusionCheckpointFn& checkpoint = {},
                               std::uint64_t checkpoint_every = 2000,
                               const IntrusionState* resume = nullptr,
-                              std::vector<ForceSample> resume_samples = {});
+                              std::vector<ForceSample> resume_samples = {},
+                              const SnapshotFn& snapshot = {});
 
 }  // namespace intrude

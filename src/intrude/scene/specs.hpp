@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace intrude {
 
@@ -77,6 +78,12 @@ struct RunSpec {
   double checkpoint_interval = 300.0;  // s of wall time between checkpoints (0: none)
 };
 
+struct OutputSpec {
+  bool snapshots = true;
+  // Depths (m below the free surface) of the intrusion snapshots: the paper's Figs. 1, 5-9, 14.
+  std::vector<double> snapshot_depths{0.003, 0.01, 0.0105, 0.02, 0.04, 0.05, 0.08};
+};
+
 struct RunConfig {
   ParticleSpec particles;
   ContainerSpec container;
@@ -84,6 +91,7 @@ struct RunConfig {
   IntruderSpec intruders;
   BedSpec bed;
   RunSpec run;
+  OutputSpec output;
 };
 
 // Rayleigh time of the smallest particle, T_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766).

@@ -308,7 +308,7 @@ void read_vec(std::istream& in, std::vector<T>& a) {
   if (!in) throw std::runtime_error("checkpoint is truncated");
 }
 
-constexpr std::uint64_t kCheckpointMagic = 0x32304b4350524e49ull;  // "INRPCK02"
+constexpr std::uint64_t kCheckpointMagic = 0x33304b4350524e49ull;  // "INRPCK03"
 
 }  // namespace
 
@@ -362,6 +362,13 @@ void World::save(std::ostream& out) const {
   write_vec(out, boundary_.spring);
   write_vec(out, position_at_build_);
   write_pod(out, times_);
+  // The last force pass per contact (snapshots and statistics read them right after a load).
+  write_vec(out, pair_force_);
+  write_vec(out, pair_torque_i_);
+  write_vec(out, pair_torque_j_);
+  write_vec(out, boundary_force_);
+  write_vec(out, boundary_torque_);
+  write_vec(out, boundary_body_torque_);
   const std::uint64_t nb = bodies.size();
   write_pod(out, nb);
   for (const Body& b : bodies) {
@@ -406,6 +413,12 @@ void World::load(std::istream& in) {
   read_vec(in, boundary_.spring);
   read_vec(in, position_at_build_);
   read_pod(in, times_);
+  read_vec(in, pair_force_);
+  read_vec(in, pair_torque_i_);
+  read_vec(in, pair_torque_j_);
+  read_vec(in, boundary_force_);
+  read_vec(in, boundary_torque_);
+  read_vec(in, boundary_body_torque_);
   std::uint64_t nb = 0;
   read_pod(in, nb);
   if (nb != bodies.size())
@@ -421,12 +434,8 @@ void World::load(std::istream& in) {
     read_pod(in, b.torque);
     read_pod(in, b.moved_since_build);
   }
-  pair_force_.assign(pairs_.pairs(), Vec3{});
-  pair_torque_i_.assign(pairs_.pairs(), Vec3{});
-  pair_torque_j_.assign(pairs_.pairs(), Vec3{});
-  boundary_force_.assign(boundary_.size(), Vec3{});
-  boundary_torque_.assign(boundary_.size(), Vec3{});
-  boundary_body_torque_.assign(boundary_.size(), Vec3{});
+  if (pair_force_.size() != pairs_.pairs() || boundary_force_.size() != boundary_.size())
+    throw std::runtime_error("checkpoint is corrupt (contact arrays)");
   ready_ = true;
 }
 
