@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "intrude/analysis/snapshot.hpp"
+#include "intrude/core/binary_io.hpp"
 #include "intrude/core/version.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/io/files.hpp"
@@ -73,28 +74,10 @@ std::string fingerprint(const RunConfig& cfg) {
   return j.dump();
 }
 
-template <class T>
-void put(std::ostream& o, const T& v) {
-  o.write(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-template <class T>
-void get(std::istream& i, T& v) {
-  i.read(reinterpret_cast<char*>(&v), sizeof(T));
-  if (!i) throw std::runtime_error("checkpoint is truncated");
-}
-void put_string(std::ostream& o, const std::string& s) {
-  put(o, static_cast<std::uint64_t>(s.size()));
-  o.write(s.data(), static_cast<std::streamsize>(s.size()));
-}
-std::string get_string(std::istream& i) {
-  std::uint64_t n = 0;
-  get(i, n);
-  if (n > (1ull << 32)) throw std::runtime_error("checkpoint is corrupt");
-  std::string s(n, '\0');
-  i.read(s.data(), static_cast<std::streamsize>(n));
-  if (!i) throw std::runtime_error("checkpoint is truncated");
-  return s;
-}
+using binary::get;
+using binary::get_string;
+using binary::put;
+using binary::put_string;
 
 // Writes a checkpoint at most every run.checkpoint_interval seconds of wall time.
 class Throttle {

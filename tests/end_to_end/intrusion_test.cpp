@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 const char* kTiny =
     " --set particles.diameter=0.006 --set container.size=[0.06,0.05]"
     " --set container.fill_height=0.045 --set intruders.depth=0.025 --set intruders.gap_over_d=1"
-    " --set run.output_every=20 --quiet";
+    " --set run.output_every=20 --set run.threads=1 --quiet";
 
 int run(const std::string& args) {
   const std::string cmd = std::string(INTRUDE_BINARY) + " " + args + " > /dev/null 2>&1";

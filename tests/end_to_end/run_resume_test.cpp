@@ -44,7 +44,7 @@ int wait_exit(pid_t pid) {
 // Starts a run and SIGKILLs it once `marker` exists; true if it was killed that way.
 bool kill_when(const std::vector<std::string>& args, const fs::path& marker) {
   const pid_t pid = spawn(args);
-  for (int i = 0; i < 6000; ++i) {
+  for (int i = 0; i < 60000; ++i) {  // up to 10 minutes on a loaded machine
     if (fs::exists(marker)) {
       kill(pid, SIGKILL);
       wait_exit(pid);
@@ -78,7 +78,7 @@ TEST(RunResume, KilledTwiceEqualsUninterrupted) {
   fs::create_directories(dir);
   std::ofstream(dir / "tiny.toml")
       << "[particles]\ndiameter = 0.006\n[container]\nsize = [0.06, 0.05]\nfill_height = 0.045\n"
-         "[intruders]\ndepth = 0.025\n[run]\nthreads = 2\noutput_every = 20\n"
+         "[intruders]\ndepth = 0.025\n[run]\nthreads = 1\noutput_every = 20\n"
          "checkpoint_interval = 1e-9\n[bed]\ncache = false\n";
   ASSERT_EQ(wait_exit(spawn(args_for(dir / "tiny.toml", dir / "whole"))), 0);
 

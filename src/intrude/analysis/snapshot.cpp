@@ -5,6 +5,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "intrude/core/binary_io.hpp"
 #include "intrude/sim/world.hpp"
 
 namespace intrude {
@@ -77,42 +78,12 @@ namespace {
 
 constexpr std::uint64_t kSnapshotMagic = 0x3130504e53525449ull;  // "ITRSNP01"
 
-template <class T>
-void put(std::ostream& o, const T& v) {
-  o.write(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-template <class T>
-void get(std::istream& i, T& v) {
-  i.read(reinterpret_cast<char*>(&v), sizeof(T));
-  if (!i) throw std::runtime_error("snapshot is truncated");
-}
-template <class T>
-void put_vec(std::ostream& o, const std::vector<T>& a) {
-  put(o, static_cast<std::uint64_t>(a.size()));
-  o.write(reinterpret_cast<const char*>(a.data()), static_cast<std::streamsize>(a.size() * sizeof(T)));
-}
-template <class T>
-void get_vec(std::istream& i, std::vector<T>& a) {
-  std::uint64_t n = 0;
-  get(i, n);
-  if (n > (1ull << 34)) throw std::runtime_error("snapshot is corrupt");
-  a.resize(n);
-  i.read(reinterpret_cast<char*>(a.data()), static_cast<std::streamsize>(n * sizeof(T)));
-  if (!i) throw std::runtime_error("snapshot is truncated");
-}
-void put_string(std::ostream& o, const std::string& s) {
-  put(o, static_cast<std::uint64_t>(s.size()));
-  o.write(s.data(), static_cast<std::streamsize>(s.size()));
-}
-std::string get_string(std::istream& i) {
-  std::uint64_t n = 0;
-  get(i, n);
-  if (n > 4096) throw std::runtime_error("snapshot is corrupt");
-  std::string s(n, '\0');
-  i.read(s.data(), static_cast<std::streamsize>(n));
-  if (!i) throw std::runtime_error("snapshot is truncated");
-  return s;
-}
+using binary::get;
+using binary::get_string;
+using binary::get_vec;
+using binary::put;
+using binary::put_string;
+using binary::put_vec;
 
 }  // namespace
 
@@ -148,7 +119,7 @@ Snapshot read_snapshot(const std::string& path) {
   Snapshot s;
   get(i, s.time);
   get(i, s.depth);
-  s.label = get_string(i);
+  s.label = get_string(i, 4096);
   get_vec(i, s.id);
   get_vec(i, s.position);
   get_vec(i, s.velocity);
@@ -159,7 +130,7 @@ Snapshot read_snapshot(const std::string& path) {
   std::uint64_t nb = 0;
   get(i, nb);
   if (nb > 1024) throw std::runtime_error("snapshot is corrupt");
-  for (std::uint64_t k = 0; k < nb; ++k) s.body_names.push_back(get_string(i));
+  for (std::uint64_t k = 0; k < nb; ++k) s.body_names.push_back(get_string(i, 4096));
   return s;
 }
 

@@ -68,15 +68,7 @@ void apply_override(toml::table& root, const std::string& assignment) {
 
 RunConfig parse_run_config(const std::string& toml_text, const std::string& source,
                            const std::vector<std::string>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, source);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << "config error: " << source << ": " << e.description() << " (line "
-      << e.source().begin.line << ", column " << e.source().begin.column << ")";
-    throw ConfigError(s.str());
-  }
+  toml::table root = parse_toml(toml_text, source, "config");
   for (const auto& o : overrides) apply_override(root, o);
 
   RunConfig c;

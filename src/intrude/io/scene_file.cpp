@@ -53,15 +53,7 @@ const auto positive = [](double v) { return v > 0.0; };
 }  // namespace
 
 Scene parse_scene(const std::string& toml_text, const std::string& source) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, source);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << "scene error: " << source << ": " << e.description() << " (line "
-      << e.source().begin.line << ")";
-    throw ConfigError(s.str());
-  }
+  toml::table root = parse_toml(toml_text, source, "scene");
   for (const auto& [k, v] : root) {
     const std::string key(k.str());
     if (key != "simulation" && key != "materials" && key != "interactions" && key != "particles" &&

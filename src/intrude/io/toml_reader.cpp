@@ -24,6 +24,17 @@ std::string describe(const toml::node& n) {
   return s.str();
 }
 
+toml::table parse_toml(const std::string& text, const std::string& source, const char* kind) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << kind << " error: " << source << ": " << e.description() << " (line "
+      << e.source().begin.line << ", column " << e.source().begin.column << ")";
+    throw ConfigError(s.str());
+  }
+}
+
 void fail(const std::string& key, const std::string& value, const std::string& allowed) {
   throw ConfigError(fmt::format("config error: {} = {}: {}", key, value, allowed));
 }

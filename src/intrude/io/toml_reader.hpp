@@ -14,6 +14,8 @@
 namespace intrude {
 
 std::string describe(const toml::node& n);
+// toml::parse with a ConfigError "<kind> error: <source>: <what> (line L, column C)".
+toml::table parse_toml(const std::string& text, const std::string& source, const char* kind);
 [[noreturn]] void fail(const std::string& key, const std::string& value, const std::string& allowed);
 
 class Reader {

@@ -3,6 +3,8 @@
 // fixed order, so results do not depend on the number of OpenMP threads.
 #include "intrude/sim/world.hpp"
 
+#include "intrude/core/binary_io.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -283,30 +285,10 @@ struct Fnv {
   }
 };
 
-template <class T>
-void write_pod(std::ostream& out, const T& v) {
-  out.write(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-template <class T>
-void read_pod(std::istream& in, T& v) {
-  in.read(reinterpret_cast<char*>(&v), sizeof(T));
-  if (!in) throw std::runtime_error("checkpoint is truncated");
-}
-template <class T>
-void write_vec(std::ostream& out, const std::vector<T>& a) {
-  const std::uint64_t n = a.size();
-  write_pod(out, n);
-  out.write(reinterpret_cast<const char*>(a.data()), static_cast<std::streamsize>(n * sizeof(T)));
-}
-template <class T>
-void read_vec(std::istream& in, std::vector<T>& a) {
-  std::uint64_t n = 0;
-  read_pod(in, n);
-  if (n > (1ull << 34)) throw std::runtime_error("checkpoint is corrupt (array size)");
-  a.resize(n);
-  in.read(reinterpret_cast<char*>(a.data()), static_cast<std::streamsize>(n * sizeof(T)));
-  if (!in) throw std::runtime_error("checkpoint is truncated");
-}
+using binary::get;
+using binary::get_vec;
+using binary::put;
+using binary::put_vec;
 
 constexpr std::uint64_t kCheckpointMagic = 0x33304b4350524e49ull;  // "INRPCK03"
 
@@ -332,107 +314,107 @@ std::uint64_t World::state_checksum() const {
 }
 
 void World::save(std::ostream& out) const {
-  write_pod(out, kCheckpointMagic);
-  write_pod(out, time_);
-  write_pod(out, steps_);
-  write_pod(out, rebuilds_);
-  write_pod(out, settings.timestep);
-  write_pod(out, settings.gravity);
-  write_pod(out, settings.skin);
-  write_pod(out, settings.sort_every_rebuilds);
+  put(out, kCheckpointMagic);
+  put(out, time_);
+  put(out, steps_);
+  put(out, rebuilds_);
+  put(out, settings.timestep);
+  put(out, settings.gravity);
+  put(out, settings.skin);
+  put(out, settings.sort_every_rebuilds);
   const Particles& p = particles;
-  write_vec(out, p.position);
-  write_vec(out, p.velocity);
-  write_vec(out, p.angular_velocity);
-  write_vec(out, p.force);
-  write_vec(out, p.torque);
-  write_vec(out, p.radius);
-  write_vec(out, p.mass);
-  write_vec(out, p.inv_mass);
-  write_vec(out, p.inv_inertia);
-  write_vec(out, p.material);
-  write_vec(out, p.id);
-  write_vec(out, pairs_.offset);
-  write_vec(out, pairs_.partner);
-  write_vec(out, pairs_.spring);
-  write_vec(out, pairs_.reverse_offset);
-  write_vec(out, pairs_.reverse_pair);
-  write_vec(out, boundary_.particle);
-  write_vec(out, boundary_.body);
-  write_vec(out, boundary_.spring);
-  write_vec(out, position_at_build_);
-  write_pod(out, times_);
+  put_vec(out, p.position);
+  put_vec(out, p.velocity);
+  put_vec(out, p.angular_velocity);
+  put_vec(out, p.force);
+  put_vec(out, p.torque);
+  put_vec(out, p.radius);
+  put_vec(out, p.mass);
+  put_vec(out, p.inv_mass);
+  put_vec(out, p.inv_inertia);
+  put_vec(out, p.material);
+  put_vec(out, p.id);
+  put_vec(out, pairs_.offset);
+  put_vec(out, pairs_.partner);
+  put_vec(out, pairs_.spring);
+  put_vec(out, pairs_.reverse_offset);
+  put_vec(out, pairs_.reverse_pair);
+  put_vec(out, boundary_.particle);
+  put_vec(out, boundary_.body);
+  put_vec(out, boundary_.spring);
+  put_vec(out, position_at_build_);
+  put(out, times_);
   // The last force pass per contact (snapshots and statistics read them right after a load).
-  write_vec(out, pair_force_);
-  write_vec(out, pair_torque_i_);
-  write_vec(out, pair_torque_j_);
-  write_vec(out, boundary_force_);
-  write_vec(out, boundary_torque_);
-  write_vec(out, boundary_body_torque_);
+  put_vec(out, pair_force_);
+  put_vec(out, pair_torque_i_);
+  put_vec(out, pair_torque_j_);
+  put_vec(out, boundary_force_);
+  put_vec(out, boundary_torque_);
+  put_vec(out, boundary_body_torque_);
   const std::uint64_t nb = bodies.size();
-  write_pod(out, nb);
+  put(out, nb);
   for (const Body& b : bodies) {
-    write_pod(out, b.reference);
-    write_pod(out, b.velocity);
-    write_pod(out, b.force);
-    write_pod(out, b.torque);
-    write_pod(out, b.moved_since_build);
+    put(out, b.reference);
+    put(out, b.velocity);
+    put(out, b.force);
+    put(out, b.torque);
+    put(out, b.moved_since_build);
   }
 }
 
 void World::load(std::istream& in) {
   std::uint64_t magic = 0;
-  read_pod(in, magic);
+  get(in, magic);
   if (magic != kCheckpointMagic) throw std::runtime_error("not an intrude checkpoint");
-  read_pod(in, time_);
-  read_pod(in, steps_);
-  read_pod(in, rebuilds_);
-  read_pod(in, settings.timestep);
-  read_pod(in, settings.gravity);
-  read_pod(in, settings.skin);
-  read_pod(in, settings.sort_every_rebuilds);
+  get(in, time_);
+  get(in, steps_);
+  get(in, rebuilds_);
+  get(in, settings.timestep);
+  get(in, settings.gravity);
+  get(in, settings.skin);
+  get(in, settings.sort_every_rebuilds);
   Particles& p = particles;
-  read_vec(in, p.position);
-  read_vec(in, p.velocity);
-  read_vec(in, p.angular_velocity);
-  read_vec(in, p.force);
-  read_vec(in, p.torque);
-  read_vec(in, p.radius);
-  read_vec(in, p.mass);
-  read_vec(in, p.inv_mass);
-  read_vec(in, p.inv_inertia);
-  read_vec(in, p.material);
-  read_vec(in, p.id);
-  read_vec(in, pairs_.offset);
-  read_vec(in, pairs_.partner);
-  read_vec(in, pairs_.spring);
-  read_vec(in, pairs_.reverse_offset);
-  read_vec(in, pairs_.reverse_pair);
-  read_vec(in, boundary_.particle);
-  read_vec(in, boundary_.body);
-  read_vec(in, boundary_.spring);
-  read_vec(in, position_at_build_);
-  read_pod(in, times_);
-  read_vec(in, pair_force_);
-  read_vec(in, pair_torque_i_);
-  read_vec(in, pair_torque_j_);
-  read_vec(in, boundary_force_);
-  read_vec(in, boundary_torque_);
-  read_vec(in, boundary_body_torque_);
+  get_vec(in, p.position);
+  get_vec(in, p.velocity);
+  get_vec(in, p.angular_velocity);
+  get_vec(in, p.force);
+  get_vec(in, p.torque);
+  get_vec(in, p.radius);
+  get_vec(in, p.mass);
+  get_vec(in, p.inv_mass);
+  get_vec(in, p.inv_inertia);
+  get_vec(in, p.material);
+  get_vec(in, p.id);
+  get_vec(in, pairs_.offset);
+  get_vec(in, pairs_.partner);
+  get_vec(in, pairs_.spring);
+  get_vec(in, pairs_.reverse_offset);
+  get_vec(in, pairs_.reverse_pair);
+  get_vec(in, boundary_.particle);
+  get_vec(in, boundary_.body);
+  get_vec(in, boundary_.spring);
+  get_vec(in, position_at_build_);
+  get(in, times_);
+  get_vec(in, pair_force_);
+  get_vec(in, pair_torque_i_);
+  get_vec(in, pair_torque_j_);
+  get_vec(in, boundary_force_);
+  get_vec(in, boundary_torque_);
+  get_vec(in, boundary_body_torque_);
   std::uint64_t nb = 0;
-  read_pod(in, nb);
+  get(in, nb);
   if (nb != bodies.size())
     throw std::runtime_error("checkpoint has " + std::to_string(nb) + " bodies, the scene has " +
                              std::to_string(bodies.size()));
   for (Body& b : bodies) {
     Vec3 reference;
-    read_pod(in, reference);
+    get(in, reference);
     place(b.shape, reference);
     b.reference = reference;
-    read_pod(in, b.velocity);
-    read_pod(in, b.force);
-    read_pod(in, b.torque);
-    read_pod(in, b.moved_since_build);
+    get(in, b.velocity);
+    get(in, b.force);
+    get(in, b.torque);
+    get(in, b.moved_since_build);
   }
   if (pair_force_.size() != pairs_.pairs() || boundary_force_.size() != boundary_.size())
     throw std::runtime_error("checkpoint is corrupt (contact arrays)");

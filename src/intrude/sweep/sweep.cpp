@@ -41,15 +41,7 @@ std::string short_key(const std::string& key) {
 
 SweepSpec parse_sweep(const std::string& toml_text, const std::string& source,
                       const std::string& sweep_dir) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, source);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << "sweep error: " << source << ": " << e.description() << " (line "
-      << e.source().begin.line << ")";
-    throw ConfigError(s.str());
-  }
+  toml::table root = parse_toml(toml_text, source, "sweep");
   SweepSpec spec;
   Reader r(root);
   r.string("base", spec.base);
