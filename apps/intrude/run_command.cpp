@@ -347,6 +347,9 @@ int run_command(const RunOptions& o) {
                         {"wall_time_s", res.wall_time},
                         {"particle_steps_per_second", pss},
                         {"threads", threads},
+                        {"memory_bytes", world.memory_bytes()},
+                        {"memory_bytes_per_particle", double(world.memory_bytes()) / n},
+                        {"pairs_in_list", world.pair_list().pairs()},
                         {"bed", bed_summary},
                         {"intrusion", intrusion},
                         {"config", config_to_json(cfg)}};

@@ -270,6 +270,31 @@ double World::kinetic_energy() const {
 
 namespace {
 
+template <class T>
+std::size_t bytes_of(const std::vector<T>& a) {
+  return a.capacity() * sizeof(T);
+}
+
+}  // namespace
+
+std::size_t World::memory_bytes() const {
+  const Particles& p = particles;
+  std::size_t b = bytes_of(p.position) + bytes_of(p.velocity) + bytes_of(p.angular_velocity) +
+                  bytes_of(p.force) + bytes_of(p.torque) + bytes_of(p.radius) + bytes_of(p.mass) +
+                  bytes_of(p.inv_mass) + bytes_of(p.inv_inertia) + bytes_of(p.material) +
+                  bytes_of(p.id);
+  b += bytes_of(pairs_.offset) + bytes_of(pairs_.partner) + bytes_of(pairs_.spring) +
+       bytes_of(pairs_.reverse_offset) + bytes_of(pairs_.reverse_pair);
+  b += bytes_of(boundary_.particle) + bytes_of(boundary_.body) + bytes_of(boundary_.spring);
+  b += bytes_of(position_at_build_) + bytes_of(pair_force_) + bytes_of(pair_torque_i_) +
+       bytes_of(pair_torque_j_) + bytes_of(boundary_force_) + bytes_of(boundary_torque_) +
+       bytes_of(boundary_body_torque_);
+  b += bytes_of(grid_.cell_start()) + bytes_of(grid_.cell_particles()) + bytes_of(grid_.particle_cell());
+  return b;
+}
+
+namespace {
+
 struct Fnv {
   std::uint64_t h = 1469598103934665603ull;
   void bytes(const void* data, std::size_t len) {

@@ -60,7 +60,9 @@ class World {
   const std::vector<Vec3>& pair_forces() const { return pair_force_; }
   const std::vector<Vec3>& boundary_forces() const { return boundary_force_; }
 
-  double kinetic_energy() const;  // translational + rotational, J (fixed summation order)
+  double kinetic_energy() const;
+  // Bytes held by the state, lists, contact history and per-contact buffers (vector capacities).
+  std::size_t memory_bytes() const;  // translational + rotational, J (fixed summation order)
   std::uint64_t state_checksum() const;  // FNV-1a over every evolving array
 
   // Binary checkpoint of the full state (particles, bodies, time, lists with contact history);
