@@ -25,6 +25,7 @@ struct SweepOptions {
   std::string out;
   bool quiet = false;
   bool dry_run = false;
+  bool collect_only = false;
 };
 int sweep_command(const SweepOptions& o);
 

@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--out", sweep.out, "output directory (default: runs/<sweep name>)");
   sweep_cmd->add_flag("--quiet", sweep.quiet, "no progress lines on stderr");
   sweep_cmd->add_flag("--dry-run", sweep.dry_run, "validate the sweep and list its cases, run nothing");
+  sweep_cmd->add_flag("--collect", sweep.collect_only,
+                      "run nothing: write sweep.csv/sweep.json from the cases finished so far");
 
   intrude::app::AnalyzeOptions analyze;
   auto* analyze_cmd = app.add_subcommand("analyze", "velocity profiles, strain rate, force statistics of a run or sweep");

@@ -207,7 +207,9 @@ int sweep_command(const SweepOptions& o) {
   }
 #endif
   bool completed = true;
-  if (ranks == 1) {
+  if (o.collect_only) {
+    // Nothing runs: the results of the finished cases only.
+  } else if (ranks == 1) {
     std::vector<CaseState*> todo;
     for (auto& c : cases) todo.push_back(&c);
     completed = run_cases(todo, spec.base, slots, per_case, o.quiet, cases.size());
