@@ -191,8 +191,14 @@ int sweep_command(const SweepOptions& o) {
   fmt::print(stderr, "sweep: {} cases ({} already done), {} at a time with {} thread(s) each\n",
              cases.size(), reused, slots, per_case);
 
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  // Without SA_RESTART, so that waitpid returns EINTR and the running cases are stopped at once
+  // (std::signal restarts waitpid, and a SIGTERM would wait for the running cases to finish).
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
   int rank = 0, ranks = 1;
   bool mpi_on = false;
 #ifdef INTRUDE_HAVE_MPI
