@@ -35,6 +35,9 @@ int main(int argc, char** argv) {
   sweep_cmd->add_flag("--dry-run", sweep.dry_run, "validate the sweep and list its cases, run nothing");
   sweep_cmd->add_flag("--collect", sweep.collect_only,
                       "run nothing: write sweep.csv/sweep.json from the cases finished so far");
+  sweep_cmd->add_option("--reuse", sweep.reuse,
+                        "another sweep directory: its finished cases with an identical config are copied, not rerun")
+      ->check(CLI::ExistingDirectory);
 
   intrude::app::AnalyzeOptions analyze;
   auto* analyze_cmd = app.add_subcommand("analyze", "velocity profiles, strain rate, force statistics of a run or sweep");

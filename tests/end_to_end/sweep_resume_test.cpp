@@ -80,6 +80,52 @@ TEST(Sweep, ResumeAfterKillEqualsUninterrupted) {
   fs::remove_all(dir);
 }
 
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// `--reuse OTHER`: cases whose resolved config equals a finished case of OTHER are copied (the
+// same summary.json, bytes and all), the others run; a case differing in one simulated key is
+// not reused.
+TEST(Sweep, ReuseCopiesIdenticalCasesOnly) {
+  const fs::path dir = fs::temp_directory_path() / ("intrude_sweep_reuse_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string tiny =
+      "[particles]\ndiameter = 0.006\n[container]\nsize = [0.06, 0.05]\nfill_height = 0.045\n"
+      "[intruders]\ndepth = 0.02\n[run]\noutput_every = 20\n";
+  std::ofstream(dir / "tiny.toml") << tiny;
+  std::ofstream(dir / "a.toml") << "base = \"tiny.toml\"\nthreads = 1\n[vary]\n"
+                                << "\"intruders.gap_over_d\" = [0, 2]\n[set]\n\"bed.cache_dir\" = \""
+                                << (dir / "beds_a").string() << "\"\n";
+  // c shares gap 2 with a (another bed cache directory, which does not change the simulation),
+  // and gap 2 at another speed, which does.
+  std::ofstream(dir / "c.toml") << "base = \"tiny.toml\"\nthreads = 1\nmode = \"zip\"\n[vary]\n"
+                                << "\"intruders.gap_over_d\" = [2, 2]\n\"intruders.speed\" = [1.0, 0.9]\n"
+                                << "[set]\n\"bed.cache_dir\" = \"" << (dir / "beds_c").string() << "\"\n";
+  ASSERT_EQ(run_sweep(dir / "a.toml", dir / "a"), 0);
+  const std::string cmd = std::string(INTRUDE_BINARY) + " sweep " + (dir / "c.toml").string() + " --out " +
+                          (dir / "c").string() + " --reuse " + (dir / "a").string() + " > " +
+                          (dir / "c.log").string() + " 2>&1";
+  ASSERT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 0) << slurp(dir / "c.log");
+  int reused = 0, ran = 0;
+  for (const auto& e : fs::directory_iterator(dir / "c" / "cases")) {
+    const std::string mine = slurp(e.path() / "summary.json");
+    ASSERT_FALSE(mine.empty()) << e.path();
+    if (mine == slurp(dir / "a" / "cases" / "gap_over_d=2" / "summary.json"))
+      ++reused;
+    else
+      ++ran;
+  }
+  EXPECT_EQ(reused, 1);
+  EXPECT_EQ(ran, 1);
+  EXPECT_NE(slurp(dir / "c.log").find("reused from"), std::string::npos);
+  fs::remove_all(dir);
+}
+
 // The same sweep under `mpirun -np 2`: ranks take whole cases, rank 0 collects; the results
 // equal the single-process sweep.
 TEST(Sweep, TwoMpiRanksEqualOneProcess) {
