@@ -8,6 +8,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# sqrt without the errno branch (identical results); no fused multiply-adds, so that results do
+# not depend on the compiler's default or the CPU (contraction would change the last bits).
+add_compile_options(-fno-math-errno -ffp-contract=off)
 
 option(INTRUDE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(INTRUDE_BUILD_TESTS "Build the tests" ON)

@@ -129,7 +129,6 @@ void World::rebuild() {
   position_at_build_ = particles.position;
   for (Body& b : bodies) b.moved_since_build = 0.0;
   pair_force_.assign(pairs_.pairs(), Vec3{});
-  pair_torque_i_.assign(pairs_.pairs(), Vec3{});
   pair_torque_j_.assign(pairs_.pairs(), Vec3{});
   boundary_force_.assign(boundary_.size(), Vec3{});
   boundary_torque_.assign(boundary_.size(), Vec3{});
@@ -170,8 +169,13 @@ void World::compute_forces(double spring_dt) {
   const auto& mass = particles.mass;
   const auto& mat = particles.material;
 
+  // Pass 1, per particle i over its half list: the force on i is summed on the fly (gravity
+  // first, then the contacts in list order); what j receives is stored per contact.
+  const Vec3 gravity = settings.gravity;
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
+    Vec3 f = mass[i] * gravity;
+    Vec3 t{};
     for (std::uint32_t k = pairs_.offset[i]; k < pairs_.offset[i + 1]; ++k) {
       const std::uint32_t j = pairs_.partner[k];
       const Vec3 d = x[i] - x[j];
@@ -179,7 +183,7 @@ void World::compute_forces(double spring_dt) {
       const double rsum = rad[i] + rad[j];
       if (r2 >= rsum * rsum) {
         pairs_.spring[k] = {};
-        pair_force_[k] = pair_torque_i_[k] = pair_torque_j_[k] = {};
+        pair_force_[k] = pair_torque_j_[k] = {};
         continue;
       }
       const double r = std::sqrt(r2);
@@ -194,22 +198,24 @@ void World::compute_forces(double spring_dt) {
       const ContactKinematics kin{v[i] - v[j], w[i], w[j]};
       const ContactForce cf =
           hertz_history(materials.pair(mat[i], mat[j]), g, kin, pairs_.spring[k], dt);
+      f += cf.force_i;
+      t += cf.torque_i;
       pair_force_[k] = cf.force_i;
-      pair_torque_i_[k] = cf.torque_i;
       pair_torque_j_[k] = cf.torque_j;
     }
+    particles.force[i] = f;
+    particles.torque[i] = t;
   }
 
-  const Vec3 gravity = settings.gravity;
+  // Pass 2: what each particle receives as the partner j of earlier particles, in the fixed
+  // order of the reverse index, so the sums do not depend on the number of threads.
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
-    Vec3 f = mass[i] * gravity;
-    Vec3 t{};
-    for (std::uint32_t k = pairs_.offset[i]; k < pairs_.offset[i + 1]; ++k) {
-      f += pair_force_[k];
-      t += pair_torque_i_[k];
-    }
-    for (std::uint32_t r = pairs_.reverse_offset[i]; r < pairs_.reverse_offset[i + 1]; ++r) {
+    const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
+    if (r0 == r1) continue;
+    Vec3 f = particles.force[i];
+    Vec3 t = particles.torque[i];
+    for (std::uint32_t r = r0; r < r1; ++r) {
       const std::uint32_t k = pairs_.reverse_pair[r];
       f -= pair_force_[k];
       t += pair_torque_j_[k];
@@ -286,8 +292,7 @@ std::size_t World::memory_bytes() const {
   b += bytes_of(pairs_.offset) + bytes_of(pairs_.partner) + bytes_of(pairs_.spring) +
        bytes_of(pairs_.reverse_offset) + bytes_of(pairs_.reverse_pair);
   b += bytes_of(boundary_.particle) + bytes_of(boundary_.body) + bytes_of(boundary_.spring);
-  b += bytes_of(position_at_build_) + bytes_of(pair_force_) + bytes_of(pair_torque_i_) +
-       bytes_of(pair_torque_j_) + bytes_of(boundary_force_) + bytes_of(boundary_torque_) +
+  b += bytes_of(position_at_build_) + bytes_of(pair_force_) + bytes_of(pair_torque_j_) + bytes_of(boundary_force_) + bytes_of(boundary_torque_) +
        bytes_of(boundary_body_torque_);
   b += bytes_of(grid_.cell_start()) + bytes_of(grid_.cell_particles()) + bytes_of(grid_.particle_cell());
   return b;
@@ -371,7 +376,7 @@ void World::save(std::ostream& out) const {
   put(out, times_);
   // The last force pass per contact (snapshots and statistics read them right after a load).
   put_vec(out, pair_force_);
-  put_vec(out, pair_torque_i_);
+  put_vec(out, std::vector<Vec3>{});  // was the torque on i per contact (format 03 keeps the slot)
   put_vec(out, pair_torque_j_);
   put_vec(out, boundary_force_);
   put_vec(out, boundary_torque_);
@@ -421,7 +426,8 @@ void World::load(std::istream& in) {
   get_vec(in, position_at_build_);
   get(in, times_);
   get_vec(in, pair_force_);
-  get_vec(in, pair_torque_i_);
+  std::vector<Vec3> unused;  // files written before the slot was emptied hold the torques on i
+  get_vec(in, unused);
   get_vec(in, pair_torque_j_);
   get_vec(in, boundary_force_);
   get_vec(in, boundary_torque_);

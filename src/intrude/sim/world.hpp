@@ -86,7 +86,7 @@ class World {
   PairList pairs_;
   BoundaryList boundary_;
   std::vector<Vec3> position_at_build_;
-  std::vector<Vec3> pair_force_, pair_torque_i_, pair_torque_j_;
+  std::vector<Vec3> pair_force_, pair_torque_j_;  // per contact: force on i, torque on j
   std::vector<Vec3> boundary_force_, boundary_torque_, boundary_body_torque_;
   StageTimes times_;
 };
