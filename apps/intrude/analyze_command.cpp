@@ -97,18 +97,25 @@ void analyze_run(const fs::path& run, bool quiet) {
     const double bulk_density = 0.6 * mean_mass / (3.14159265358979 / 6.0 * d * d * d) * 1.0;
     const GridField f = coarse_grain(s.position, s.velocity, mass, origin, h, nx, ny, nz, w, 0.1 * bulk_density);
     const std::vector<double> eps = strain_rate_magnitude(f);
-    std::string map = "label,y_over_d,z_over_d,strain_rate_per_s\n";
+    // With the strain rate, the coarse-grained velocity (same nodes, same average along x): the
+    // stagnation zones are where the grains move down with the rods (V_z / U0 near -1).
+    std::string map = "label,y_over_d,z_over_d,strain_rate_per_s,vy_over_U0,vz_over_U0\n";
     for (int k = 0; k < nz; ++k)
       for (int j = 0; j < ny; ++j) {
-        double sum = 0.0;
+        double sum = 0.0, vy = 0.0, vz = 0.0;
         int n = 0;
         for (int i = 0; i < nx; ++i) {
-          if (f.density[f.index(i, j, k)] <= f.min_density) continue;
-          sum += eps[f.index(i, j, k)];
+          const std::size_t node = f.index(i, j, k);
+          if (f.density[node] <= f.min_density) continue;
+          sum += eps[node];
+          vy += f.velocity[node].y;
+          vz += f.velocity[node].z;
           ++n;
         }
         const double y = origin.y + j * h - yc, z = origin.z + k * h - bottom;
-        map += fmt::format("{},{:.6g},{:.6g},{:.6g}\n", s.label, y / d, z / d, n ? sum / n : 0.0);
+        const double inv = n ? 1.0 / n : 0.0, u0 = info.speed;
+        map += fmt::format("{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", s.label, y / d, z / d, sum * inv,
+                           vy * inv / u0, vz * inv / u0);
       }
     write_text_atomically(out / "strain_rate.csv", map);
 
