@@ -60,6 +60,14 @@ CASES = {
               "intruders.shape=cylinder", "intruders.gap_over_d=2"],
         text="examples/quick.toml with the paper's container: 25 x 25 cm filled to 10 cm, 6 mm "
              "grains, cylindrical rods D = 5 mm, L = 5 cm, gap 2 d, 1 m/s to 8 cm, dt 5e-6 s"),
+    "fine": dict(
+        config="examples/paper/reduced.toml",
+        sets=["intruders.shape=cylinder", "intruders.gap_over_d=2", "intruders.depth=0.02"],
+        shared_bed=True,
+        text="examples/paper/reduced.toml: the paper's 2 mm grains in an 8 x 9 cm container filled "
+             "to 10 cm at packing fraction 0.62 (~107 k grains; the bed of the reduced Fig. 2c sweep, "
+             "taken from the user's bed cache), cylindrical rods D = 5 mm, L = 5 cm, gap 2 d, 1 m/s, "
+             "to 2 cm (shortened: ~4600 steps), dt 5e-6 s"),
 }
 
 
@@ -163,8 +171,9 @@ def run_intrude(args, case, seed, threads, out):
     if out.exists():
         shutil.rmtree(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    sets = CASES[case]["sets"] + [f"bed.seed={seed}", f"bed.cache_dir={args.out / 'bed-cache'}",
-                                  f"run.threads={threads}"]
+    # A case with shared_bed uses the user's bed cache (a bed other work has prepared already).
+    cache = [] if CASES[case].get("shared_bed") else [f"bed.cache_dir={args.out / 'bed-cache'}"]
+    sets = CASES[case]["sets"] + [f"bed.seed={seed}", f"run.threads={threads}"] + cache
     cmd = [args.intrude, "run", str(REPO / CASES[case]["config"])]
     for s in sets:
         cmd += ["--set", s]
@@ -466,6 +475,9 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3, help="R timing rounds (3)")
     ap.add_argument("--large", action="store_true", help="also the 25 x 25 cm case (K = 1, R = 1)")
     ap.add_argument("--only-large", action="store_true", help="only the 25 x 25 cm case")
+    ap.add_argument("--cases", help="comma-separated cases to run instead (quick, large, fine); "
+                                    "large and fine with K = 1, R = --repeats")
+    ap.add_argument("--tag", default="", help="report name suffix: bench/results/DATE-vs-liggghts-TAG.md")
     ap.add_argument("--out", type=Path, default=Path("/tmp/intrude-vs-liggghts"),
                     help="work directory for the runs and the bed cache (/tmp/intrude-vs-liggghts)")
     ap.add_argument("--intrude", default="/tmp/intrude-bench/intrude", help="intrude binary")
@@ -503,7 +515,7 @@ def main(argv=None):
             meta["notes"] = args.notes.read_text()
         print_tables(results)
         if not args.no_save:
-            path = args.results / f"{meta['date']}-vs-liggghts.md"
+            path = args.results / f"{meta['date']}-vs-liggghts{'-' + args.tag if args.tag else ''}.md"
             write_atomic(path, report(args, results, meta) + "\n")
             print(f"wrote {path}")
         return 0
@@ -522,10 +534,17 @@ def main(argv=None):
     args.out.mkdir(parents=True, exist_ok=True)
 
     results = []
-    if not args.only_large:
-        results.append(run_case(args, "quick", list(range(1, args.seeds + 1)), args.repeats))
-    if args.large or args.only_large:
-        results.append(run_case(args, "large", [1], 1))
+    if args.cases:
+        for case in args.cases.split(","):
+            if case not in CASES:
+                raise SystemExit(f"--cases: unknown case '{case}' (allowed: {', '.join(CASES)})")
+            seeds = list(range(1, args.seeds + 1)) if case == "quick" else [1]
+            results.append(run_case(args, case, seeds, args.repeats))
+    else:
+        if not args.only_large:
+            results.append(run_case(args, "quick", list(range(1, args.seeds + 1)), args.repeats))
+        if args.large or args.only_large:
+            results.append(run_case(args, "large", [1], 1))
 
     meta["uptime_after"] = uptime()
     meta["elapsed_s"] = time.perf_counter() - t_start
@@ -541,7 +560,7 @@ def main(argv=None):
     print_tables(results)
     print(f"\nload after: {meta['uptime_after']}; total {meta['elapsed_s'] / 60:.1f} min")
     if not args.no_save:
-        path = args.results / f"{meta['date']}-vs-liggghts.md"
+        path = args.results / f"{meta['date']}-vs-liggghts{'-' + args.tag if args.tag else ''}.md"
         write_atomic(path, report(args, results, meta) + "\n")
         print(f"wrote {path}")
     return 0
