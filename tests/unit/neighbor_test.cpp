@@ -40,9 +40,11 @@ TEST(PairList, MatchesBruteForceForPolydisperseParticles) {
   for (std::uint32_t j = 0; j < x.size(); ++j)
     for (std::uint32_t q = cells.reverse_offset[j]; q < cells.reverse_offset[j + 1]; ++q) {
       EXPECT_EQ(cells.partner[cells.reverse_pair[q]], j);
+      EXPECT_EQ(cells.reverse_slot[cells.reverse_pair[q]], q);  // the inverse map
       ++rev;
     }
   EXPECT_EQ(rev, cells.pairs());
+  ASSERT_EQ(cells.reverse_slot.size(), cells.pairs());
 }
 
 TEST(PairList, SpringsFollowPairsThroughAPermutation) {

@@ -37,7 +37,6 @@ Snapshot capture_snapshot(const World& w, double depth, const std::string& label
   for (const Body& b : w.bodies) s.body_names.push_back(b.name);
   // Particle pairs in contact: the per-pair forces of the last force pass.
   const PairList& l = w.pair_list();
-  const auto& pf = w.pair_forces();
   for (std::size_t i = 0; i < n; ++i)
     for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
       const std::uint32_t j = l.partner[k];
@@ -46,13 +45,14 @@ Snapshot capture_snapshot(const World& w, double depth, const std::string& label
       const double overlap = p.radius[i] + p.radius[j] - dist;
       if (overlap <= 0.0) continue;
       const Vec3 nrm = (1.0 / dist) * d;
-      const double fn = dot(pf[k], nrm);
+      const Vec3 pk = w.pair_force(k);
+      const double fn = dot(pk, nrm);
       ContactRecord c;
       c.a = p.id[i];
       c.b = p.id[j];
       c.point = p.position[j] + (p.radius[j] - 0.5 * overlap) * nrm;
       c.normal_force = std::fabs(fn);
-      c.tangential_force = pf[k] - fn * nrm;
+      c.tangential_force = pk - fn * nrm;
       s.contacts.push_back(c);
     }
   const BoundaryList& bl = w.boundary_list();

@@ -2,6 +2,8 @@
 // output) and tangential-history transfer across rebuilds.
 #include "intrude/neighbor/pair_list.hpp"
 
+#include <stdexcept>
+
 #include <algorithm>
 #include <omp.h>
 
@@ -28,9 +30,20 @@ void build_reverse(PairList& out) {
   for (std::size_t i = 0; i < n; ++i)
     for (std::uint32_t k = out.offset[i]; k < out.offset[i + 1]; ++k)
       out.reverse_pair[fill[out.partner[k]]++] = k;
+  fill_reverse_slots(out);
 }
 
 }  // namespace
+
+void fill_reverse_slots(PairList& list) {
+  const std::size_t m = list.reverse_pair.size();
+  if (m != list.partner.size()) throw std::runtime_error("pair list: reverse index of the wrong size");
+  list.reverse_slot.resize(m);
+  for (std::size_t r = 0; r < m; ++r) {
+    if (list.reverse_pair[r] >= m) throw std::runtime_error("pair list: reverse index out of range");
+    list.reverse_slot[list.reverse_pair[r]] = static_cast<std::uint32_t>(r);
+  }
+}
 
 void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
                      const std::vector<double>& radius, double skin, PairList& out) {

@@ -17,6 +17,7 @@ struct PairList {
   std::vector<Vec3> spring;            // tangential spring per pair, m (zero when not touching)
   std::vector<std::uint32_t> reverse_offset;  // size N+1: entries where particle is the partner
   std::vector<std::uint32_t> reverse_pair;    // pair indices, ascending
+  std::vector<std::uint32_t> reverse_slot;    // inverse of reverse_pair: pair k is entry reverse_slot[k]
 
   std::size_t pairs() const { return partner.size(); }
   std::size_t particles() const { return offset.empty() ? 0 : offset.size() - 1; }
@@ -27,6 +28,9 @@ struct PairList {
 // Builds the list from a grid built over the same positions; cell size >= 2 r_max + skin.
 void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
                      const std::vector<double>& radius, double skin, PairList& out);
+
+// Recomputes reverse_slot from reverse_pair (after reading a list that does not store it).
+void fill_reverse_slots(PairList& list);
 
 // Brute-force O(N^2) reference, for tests.
 void build_pair_list_brute_force(const std::vector<Vec3>& position,

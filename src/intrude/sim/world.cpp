@@ -170,38 +170,59 @@ void World::compute_forces(double spring_dt) {
   const auto& mat = particles.material;
 
   // Pass 1, per particle i over its half list: the force on i is summed on the fly (gravity
-  // first, then the contacts in list order); what j receives is stored per contact.
+  // first, then the touching pairs in list order); what j receives is written to the pair's
+  // entry in j's reverse list, so that pass 2 reads it contiguously. The candidates are first
+  // split, without branches, into touching and not touching: whether a pair touches is close to
+  // random, and a branch on it per pair costs a misprediction about every other pair.
   const Vec3 gravity = settings.gravity;
+  const auto& slot = pairs_.reverse_slot;
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 f = mass[i] * gravity;
     Vec3 t{};
-    for (std::uint32_t k = pairs_.offset[i]; k < pairs_.offset[i + 1]; ++k) {
-      const std::uint32_t j = pairs_.partner[k];
-      const Vec3 d = x[i] - x[j];
-      const double r2 = norm2(d);
-      const double rsum = rad[i] + rad[j];
-      if (r2 >= rsum * rsum) {
-        pairs_.spring[k] = {};
-        pair_force_[k] = pair_torque_j_[k] = {};
-        continue;
+    constexpr std::uint32_t kChunk = 64;
+    std::uint32_t touching[kChunk], apart[kChunk];
+    const Vec3 xi = x[i];
+    const double ri = rad[i];
+    for (std::uint32_t kb = pairs_.offset[i]; kb < pairs_.offset[i + 1]; kb += kChunk) {
+      const std::uint32_t ke = std::min(kb + kChunk, pairs_.offset[i + 1]);
+      std::uint32_t nt = 0, na = 0;
+      for (std::uint32_t k = kb; k < ke; ++k) {
+        const std::uint32_t j = pairs_.partner[k];
+        const double rsum = ri + rad[j];
+        const bool touch = norm2(xi - x[j]) < rsum * rsum;
+        touching[nt] = k;
+        apart[na] = k;
+        nt += touch;
+        na += !touch;
       }
-      const double r = std::sqrt(r2);
-      const double rinv = 1.0 / r;
-      ContactGeometry g;
-      g.normal = rinv * d;
-      g.overlap = rsum - r;
-      g.effective_radius = rad[i] * rad[j] / rsum;
-      g.effective_mass = mass[i] * mass[j] / (mass[i] + mass[j]);
-      g.lever_i = rad[i] - 0.5 * g.overlap;
-      g.lever_j = rad[j] - 0.5 * g.overlap;
-      const ContactKinematics kin{v[i] - v[j], w[i], w[j]};
-      const ContactForce cf =
-          hertz_history(materials.pair(mat[i], mat[j]), g, kin, pairs_.spring[k], dt);
-      f += cf.force_i;
-      t += cf.torque_i;
-      pair_force_[k] = cf.force_i;
-      pair_torque_j_[k] = cf.torque_j;
+      for (std::uint32_t q = 0; q < na; ++q) {
+        const std::uint32_t k = apart[q];
+        pairs_.spring[k] = {};
+        pair_force_[slot[k]] = pair_torque_j_[slot[k]] = {};
+      }
+      for (std::uint32_t q = 0; q < nt; ++q) {
+        const std::uint32_t k = touching[q];
+        const std::uint32_t j = pairs_.partner[k];
+        const Vec3 d = xi - x[j];
+        const double rsum = ri + rad[j];
+        const double r = std::sqrt(norm2(d));
+        const double rinv = 1.0 / r;
+        ContactGeometry g;
+        g.normal = rinv * d;
+        g.overlap = rsum - r;
+        g.effective_radius = ri * rad[j] / rsum;
+        g.effective_mass = mass[i] * mass[j] / (mass[i] + mass[j]);
+        g.lever_i = ri - 0.5 * g.overlap;
+        g.lever_j = rad[j] - 0.5 * g.overlap;
+        const ContactKinematics kin{v[i] - v[j], w[i], w[j]};
+        const ContactForce cf =
+            hertz_history(materials.pair(mat[i], mat[j]), g, kin, pairs_.spring[k], dt);
+        f += cf.force_i;
+        t += cf.torque_i;
+        pair_force_[slot[k]] = cf.force_i;
+        pair_torque_j_[slot[k]] = cf.torque_j;
+      }
     }
     particles.force[i] = f;
     particles.torque[i] = t;
@@ -216,9 +237,8 @@ void World::compute_forces(double spring_dt) {
     Vec3 f = particles.force[i];
     Vec3 t = particles.torque[i];
     for (std::uint32_t r = r0; r < r1; ++r) {
-      const std::uint32_t k = pairs_.reverse_pair[r];
-      f -= pair_force_[k];
-      t += pair_torque_j_[k];
+      f -= pair_force_[r];
+      t += pair_torque_j_[r];
     }
     particles.force[i] = f;
     particles.torque[i] = t;
@@ -290,7 +310,7 @@ std::size_t World::memory_bytes() const {
                   bytes_of(p.inv_mass) + bytes_of(p.inv_inertia) + bytes_of(p.material) +
                   bytes_of(p.id);
   b += bytes_of(pairs_.offset) + bytes_of(pairs_.partner) + bytes_of(pairs_.spring) +
-       bytes_of(pairs_.reverse_offset) + bytes_of(pairs_.reverse_pair);
+       bytes_of(pairs_.reverse_offset) + bytes_of(pairs_.reverse_pair) + bytes_of(pairs_.reverse_slot);
   b += bytes_of(boundary_.particle) + bytes_of(boundary_.body) + bytes_of(boundary_.spring);
   b += bytes_of(position_at_build_) + bytes_of(pair_force_) + bytes_of(pair_torque_j_) + bytes_of(boundary_force_) + bytes_of(boundary_torque_) +
        bytes_of(boundary_body_torque_);
@@ -375,9 +395,13 @@ void World::save(std::ostream& out) const {
   put_vec(out, position_at_build_);
   put(out, times_);
   // The last force pass per contact (snapshots and statistics read them right after a load).
-  put_vec(out, pair_force_);
+  // Per pair k in list order (kept in reverse-list order in memory).
+  std::vector<Vec3> by_pair(pair_force_.size());
+  for (std::size_t k = 0; k < by_pair.size(); ++k) by_pair[k] = pair_force_[pairs_.reverse_slot[k]];
+  put_vec(out, by_pair);
   put_vec(out, std::vector<Vec3>{});  // was the torque on i per contact (format 03 keeps the slot)
-  put_vec(out, pair_torque_j_);
+  for (std::size_t k = 0; k < by_pair.size(); ++k) by_pair[k] = pair_torque_j_[pairs_.reverse_slot[k]];
+  put_vec(out, by_pair);
   put_vec(out, boundary_force_);
   put_vec(out, boundary_torque_);
   put_vec(out, boundary_body_torque_);
@@ -425,10 +449,18 @@ void World::load(std::istream& in) {
   get_vec(in, boundary_.spring);
   get_vec(in, position_at_build_);
   get(in, times_);
-  get_vec(in, pair_force_);
+  fill_reverse_slots(pairs_);
+  std::vector<Vec3> by_pair;
+  get_vec(in, by_pair);
+  if (by_pair.size() != pairs_.pairs()) throw std::runtime_error("checkpoint is corrupt (pair forces)");
+  pair_force_.resize(by_pair.size());
+  for (std::size_t k = 0; k < by_pair.size(); ++k) pair_force_[pairs_.reverse_slot[k]] = by_pair[k];
   std::vector<Vec3> unused;  // files written before the slot was emptied hold the torques on i
   get_vec(in, unused);
-  get_vec(in, pair_torque_j_);
+  get_vec(in, by_pair);
+  if (by_pair.size() != pairs_.pairs()) throw std::runtime_error("checkpoint is corrupt (pair torques)");
+  pair_torque_j_.resize(by_pair.size());
+  for (std::size_t k = 0; k < by_pair.size(); ++k) pair_torque_j_[pairs_.reverse_slot[k]] = by_pair[k];
   get_vec(in, boundary_force_);
   get_vec(in, boundary_torque_);
   get_vec(in, boundary_body_torque_);

@@ -56,8 +56,8 @@ class World {
   const PairList& pair_list() const { return pairs_; }
   const BoundaryList& boundary_list() const { return boundary_; }
   const StageTimes& stage_times() const { return times_; }
-  // Per-pair force on the first particle of each pair from the last force pass.
-  const std::vector<Vec3>& pair_forces() const { return pair_force_; }
+  // Force on the first particle of pair k (list order) from the last force pass.
+  Vec3 pair_force(std::size_t k) const { return pair_force_[pairs_.reverse_slot[k]]; }
   const std::vector<Vec3>& boundary_forces() const { return boundary_force_; }
 
   double kinetic_energy() const;
@@ -86,7 +86,9 @@ class World {
   PairList pairs_;
   BoundaryList boundary_;
   std::vector<Vec3> position_at_build_;
-  std::vector<Vec3> pair_force_, pair_torque_j_;  // per contact: force on i, torque on j
+  // Per pair, in the order of the reverse list (entry reverse_slot[k] for pair k): force on i,
+  // torque on j.
+  std::vector<Vec3> pair_force_, pair_torque_j_;
   std::vector<Vec3> boundary_force_, boundary_torque_, boundary_body_torque_;
   StageTimes times_;
 };
