@@ -92,7 +92,8 @@ def main():
     save(fig, out, "normalized")
 
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    inset = ax.inset_axes([0.58, 0.12, 0.38, 0.35])
+    # Upper right: W(s/d) falls towards large gaps, so that corner of the main axes is empty.
+    inset = ax.inset_axes([0.60, 0.60, 0.37, 0.36])
     for name, c in curves.items():
         x, y, _ = series(c, "W_over_A_J_per_m2")
         ax.plot(x, [v / 1e3 for v in y], marker="o", label=curve_label(name))
