@@ -68,14 +68,20 @@ void BM_NeighborBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_NeighborBuild)->Arg(5000)->Unit(benchmark::kMillisecond);
 
+// A whole step, with the time of each stage (the World's own stage clocks) per particle-step:
+// pair = contact kernel + the fixed-order force reduction, boundary = walls, integrate = kicks
+// and drift, neighbor = rebuilds.
 void BM_Step(benchmark::State& state) {
   World& w = bed(state.range(0));
+  const StageTimes t0 = w.stage_times();
   for (auto _ : state) w.step();
   state.SetItemsProcessed(state.iterations() * state.range(0));  // particle-steps
   const StageTimes& t = w.stage_times();
-  const double total = t.neighbor + t.pair + t.boundary + t.integrate;
-  state.counters["pair_share"] = t.pair / total;
-  state.counters["neigh_share"] = t.neighbor / total;
+  const double ps = static_cast<double>(state.iterations()) * static_cast<double>(state.range(0));
+  state.counters["pair_ns"] = 1e9 * (t.pair - t0.pair) / ps;
+  state.counters["boundary_ns"] = 1e9 * (t.boundary - t0.boundary) / ps;
+  state.counters["integrate_ns"] = 1e9 * (t.integrate - t0.integrate) / ps;
+  state.counters["neighbor_ns"] = 1e9 * (t.neighbor - t0.neighbor) / ps;
 }
 BENCHMARK(BM_Step)->Arg(5000)->Unit(benchmark::kMicrosecond);
 

@@ -60,9 +60,9 @@ class World {
   Vec3 pair_force(std::size_t k) const { return pair_force_[pairs_.reverse_slot[k]]; }
   const std::vector<Vec3>& boundary_forces() const { return boundary_force_; }
 
-  double kinetic_energy() const;
+  double kinetic_energy() const;  // translational + rotational, J (fixed summation order)
   // Bytes held by the state, lists, contact history and per-contact buffers (vector capacities).
-  std::size_t memory_bytes() const;  // translational + rotational, J (fixed summation order)
+  std::size_t memory_bytes() const;
   std::uint64_t state_checksum() const;  // FNV-1a over every evolving array
 
   // Binary checkpoint of the full state (particles, bodies, time, lists with contact history);
