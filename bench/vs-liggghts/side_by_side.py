@@ -17,7 +17,9 @@ square rods D 5 mm, L 5 cm, gap 3 d, 1 m/s to 5 cm, dt 5e-6):
      intrude reruns load the cached bed; its time is summary.json `wall_time_s` (intrusion
      only); LIGGGHTS's is the "Loop time" of the intrusion `run` (run_liggghts.py). Medians.
 --large adds the paper's container with 6 mm grains (25 x 25 cm filled to 10 cm, ~34 k grains,
-cylindrical rods s = 2 d, to 8 cm) with K = 1 and R = 1.
+cylindrical rods s = 2 d, to 8 cm) with K = 1 and R = 1. --cases quick,large,fine picks cases;
+"fine" is the paper's 2 mm grains in the reduced 8 x 9 cm container (~107 k grains, the bed of
+the reduced sweeps from the user's bed cache), cylinders s = 2 d, 2 cm deep (K = 1).
 
 For each timed run the report also gives the CPU used by *other* processes while it ran
 (busy time in /proc/stat minus this script's children's CPU time, in cores), to show whether
