@@ -65,11 +65,7 @@ BedStats bed_from_json(const json& j) {
 
 // What a checkpoint must match to be resumed: the config, except what cannot change results.
 std::string fingerprint(const RunConfig& cfg) {
-  json j = config_to_json(cfg);
-  j["run"].erase("threads");  // results are identical for any thread count
-  j["run"].erase("checkpoint_interval");
-  j["bed"].erase("cache");
-  j["bed"].erase("cache_dir");
+  json j = without_run_environment(config_to_json(cfg));
   j.erase("output");  // what is written, not what is simulated
   return j.dump();
 }

@@ -49,7 +49,7 @@ struct CaseState {
   fs::path dir;
   fs::path bed_file;  // the cached bed this case needs
   std::string bed_key;
-  json simulated;  // the resolved config without what cannot change results (see same_simulation)
+  json simulated;  // without_run_environment(resolved config): equal means the same run
   pid_t pid = 0;
   bool done = false, failed = false;
 };
@@ -159,16 +159,6 @@ json read_json(const fs::path& p) {
   return json::parse(in);
 }
 
-// The resolved config of a run without the keys that cannot change its results or outputs
-// (thread count, checkpoint interval, bed cache location), for comparing two runs.
-json simulated_config(json c) {
-  c["run"].erase("threads");
-  c["run"].erase("checkpoint_interval");
-  c["bed"].erase("cache");
-  c["bed"].erase("cache_dir");
-  return c;
-}
-
 // Copies a finished case of another sweep whose simulation is the same as this case's (same
 // resolved config, outputs included), so that two sweeps sharing cases run each only once.
 // The copy is made beside the target and renamed into place: a kill leaves no half case.
@@ -185,7 +175,7 @@ bool reuse_case(CaseState& c, const std::vector<std::string>& others, bool quiet
       } catch (const std::exception&) {
         continue;
       }
-      if (!s.contains("config") || simulated_config(s["config"]) != c.simulated) continue;
+      if (!s.contains("config") || without_run_environment(s["config"]) != c.simulated) continue;
       // Per process: MPI ranks may reuse the same case at the same time.
       const fs::path tmp = c.dir.string() + ".reuse." + std::to_string(getpid());
       fs::remove_all(tmp);
@@ -230,7 +220,7 @@ int sweep_command(const SweepOptions& o) {
     const RunConfig cfg = parse_run_config(base_text.str(), spec.base, sc.overrides);
     c.bed_key = bed_cache_key(cfg);
     c.bed_file = bed_cache_directory(cfg.bed.cache_dir) / (c.bed_key + ".bed");
-    c.simulated = simulated_config(config_to_json(cfg));
+    c.simulated = without_run_environment(config_to_json(cfg));
     c.done = fs::exists(c.dir / "summary.json");
     if (!c.done && !o.reuse.empty() && !o.collect_only && !o.dry_run) c.done = reuse_case(c, o.reuse, o.quiet);
     cases.push_back(c);

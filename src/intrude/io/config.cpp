@@ -311,6 +311,14 @@ std::string config_to_toml(const RunConfig& c) {
   return out.str();
 }
 
+nlohmann::json without_run_environment(nlohmann::json j) {
+  j["run"].erase("threads");  // results are identical for any thread count
+  j["run"].erase("checkpoint_interval");
+  j["bed"].erase("cache");
+  j["bed"].erase("cache_dir");
+  return j;
+}
+
 nlohmann::json bed_key_json(const RunConfig& c) {
   nlohmann::json j = config_to_json(c);
   nlohmann::json key;

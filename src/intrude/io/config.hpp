@@ -26,6 +26,10 @@ RunConfig load_run_config(const std::string& path, const std::vector<std::string
 nlohmann::json config_to_json(const RunConfig& cfg);
 std::string config_to_toml(const RunConfig& cfg);
 
+// A resolved config (config_to_json) without the keys that cannot change what a run computes or
+// writes: run.threads, run.checkpoint_interval, bed.cache, bed.cache_dir.
+nlohmann::json without_run_environment(nlohmann::json resolved);
+
 // The part of the config a settled bed depends on (cache key material).
 nlohmann::json bed_key_json(const RunConfig& cfg);
 std::string bed_cache_key(const RunConfig& cfg);  // 16 hex digits
