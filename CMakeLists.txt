@@ -44,9 +44,10 @@ intrude_module(core SOURCES src/intrude/core/particles.cpp src/intrude/core/mate
                DEPS OpenMP::OpenMP_CXX)
 intrude_module(neighbor SOURCES src/intrude/neighbor/cell_grid.cpp src/intrude/neighbor/pair_list.cpp
                DEPS intrude_core)
+intrude_module(contact SOURCES src/intrude/contact/hertz_batch.cpp DEPS intrude_core)
 intrude_module(boundary SOURCES src/intrude/boundary/body.cpp DEPS intrude_core)
 intrude_module(sim SOURCES src/intrude/sim/world.cpp
-               DEPS intrude_neighbor intrude_boundary)
+               DEPS intrude_neighbor intrude_boundary intrude_contact)
 intrude_module(scene SOURCES src/intrude/scene/bed.cpp src/intrude/scene/intrusion.cpp
                src/intrude/scene/measure.cpp
                DEPS intrude_sim)

@@ -3,6 +3,7 @@
 // fixed order, so results do not depend on the number of OpenMP threads.
 #include "intrude/sim/world.hpp"
 
+#include "intrude/contact/hertz_batch.hpp"
 #include "intrude/core/binary_io.hpp"
 
 #include <omp.h>
@@ -24,6 +25,8 @@ using Clock = std::chrono::steady_clock;
 // Below this many items a loop runs on one thread: fork/join would cost more than the work
 // (single-collision scenes). Results do not depend on it: every loop is order-independent.
 constexpr std::size_t kParallelMin = 512;
+// How many particles ahead the contact loop prefetches the partners' records.
+constexpr std::size_t kPrefetchAhead = 4;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -130,6 +133,7 @@ void World::rebuild() {
   for (Body& b : bodies) b.moved_since_build = 0.0;
   pair_force_.assign(pairs_.pairs(), Vec3{});
   pair_torque_j_.assign(pairs_.pairs(), Vec3{});
+  touched_.assign(pairs_.pairs(), 1);  // the first pass clears the springs of pairs now apart
   boundary_force_.assign(boundary_.size(), Vec3{});
   boundary_torque_.assign(boundary_.size(), Vec3{});
   boundary_body_torque_.assign(boundary_.size(), Vec3{});
@@ -169,63 +173,112 @@ void World::compute_forces(double spring_dt) {
   const auto& mass = particles.mass;
   const auto& mat = particles.material;
 
-  // Pass 1, per particle i over its half list: the force on i is summed on the fly (gravity
-  // first, then the touching pairs in list order); what j receives is written to the pair's
+  // Pass 1, per particle i over its half list: the force on i is summed (gravity first, then
+  // the touching pairs in list order); what j receives is written to the pair's
   // entry in j's reverse list, so that pass 2 reads it contiguously. The candidates are first
   // split, without branches, into touching and not touching: whether a pair touches is close to
   // random, and a branch on it per pair costs a misprediction about every other pair.
   const Vec3 gravity = settings.gravity;
   const auto& slot = pairs_.reverse_slot;
+  const int max_threads = omp_get_max_threads();
+  if (batches_.size() < static_cast<std::size_t>(max_threads)) batches_.resize(max_threads);
+  // The touching contacts are gathered into a batch (structure of arrays), computed in SIMD
+  // lanes, and scattered back in gathering order, so each sum keeps the order above.
+  const auto flush = [&](HertzBatch& b) {
+    hertz_history_batch(b, dt);
+    for (std::size_t q = 0; q < b.size; ++q) {
+      const std::uint32_t i = b.owner[q], k = b.pair[q];
+      particles.force[i] += Vec3{b.fx[q], b.fy[q], b.fz[q]};
+      particles.torque[i] += Vec3{b.tix[q], b.tiy[q], b.tiz[q]};
+      pairs_.spring[k] = {b.sx[q], b.sy[q], b.sz[q]};
+      pair_force_[slot[k]] = {b.fx[q], b.fy[q], b.fz[q]};
+      pair_torque_j_[slot[k]] = {b.tjx[q], b.tjy[q], b.tjz[q]};
+    }
+    b.size = 0;
+  };
+  // What the kernel reads of partner j, packed into one 32-byte and one 64-byte record per
+  // grain: j is read once or twice per contact, and the records cost one or two cache lines
+  // where the separate arrays cost six.
+  if (shape_.size() != n) {
+    shape_.resize(n);
+    motion_.resize(n);
+  }
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
-    Vec3 f = mass[i] * gravity;
-    Vec3 t{};
-    constexpr std::uint32_t kChunk = 64;
-    std::uint32_t touching[kChunk], apart[kChunk];
-    const Vec3 xi = x[i];
-    const double ri = rad[i];
-    for (std::uint32_t kb = pairs_.offset[i]; kb < pairs_.offset[i + 1]; kb += kChunk) {
-      const std::uint32_t ke = std::min(kb + kChunk, pairs_.offset[i + 1]);
-      std::uint32_t nt = 0, na = 0;
-      for (std::uint32_t k = kb; k < ke; ++k) {
-        const std::uint32_t j = pairs_.partner[k];
-        const double rsum = ri + rad[j];
-        const bool touch = norm2(xi - x[j]) < rsum * rsum;
-        touching[nt] = k;
-        apart[na] = k;
-        nt += touch;
-        na += !touch;
-      }
-      for (std::uint32_t q = 0; q < na; ++q) {
-        const std::uint32_t k = apart[q];
-        pairs_.spring[k] = {};
-        pair_force_[slot[k]] = pair_torque_j_[slot[k]] = {};
-      }
-      for (std::uint32_t q = 0; q < nt; ++q) {
-        const std::uint32_t k = touching[q];
-        const std::uint32_t j = pairs_.partner[k];
-        const Vec3 d = xi - x[j];
-        const double rsum = ri + rad[j];
-        const double r = std::sqrt(norm2(d));
-        const double rinv = 1.0 / r;
-        ContactGeometry g;
-        g.normal = rinv * d;
-        g.overlap = rsum - r;
-        g.effective_radius = ri * rad[j] / rsum;
-        g.effective_mass = mass[i] * mass[j] / (mass[i] + mass[j]);
-        g.lever_i = ri - 0.5 * g.overlap;
-        g.lever_j = rad[j] - 0.5 * g.overlap;
-        const ContactKinematics kin{v[i] - v[j], w[i], w[j]};
-        const ContactForce cf =
-            hertz_history(materials.pair(mat[i], mat[j]), g, kin, pairs_.spring[k], dt);
-        f += cf.force_i;
-        t += cf.torque_i;
-        pair_force_[slot[k]] = cf.force_i;
-        pair_torque_j_[slot[k]] = cf.torque_j;
+    GrainShape& gs = shape_[i];
+    gs.x = x[i].x, gs.y = x[i].y, gs.z = x[i].z, gs.r = rad[i];
+    GrainMotion& gm = motion_[i];
+    gm.velocity = v[i], gm.angular_velocity = w[i], gm.mass = mass[i], gm.material = mat[i];
+  }
+#pragma omp parallel if (n >= kParallelMin)
+  {
+    HertzBatch& batch = batches_[static_cast<std::size_t>(omp_get_thread_num())];
+    batch.size = 0;
+#pragma omp for schedule(static) nowait
+    for (std::size_t i = 0; i < n; ++i) {
+      // The partners of a particle a few slots ahead are fetched now: the records of j are
+      // close in memory but spread over more streams than the hardware prefetcher follows.
+      if (i + kPrefetchAhead < n)
+        for (std::uint32_t k = pairs_.offset[i + kPrefetchAhead];
+             k < pairs_.offset[i + kPrefetchAhead + 1]; ++k) {
+          __builtin_prefetch(&shape_[pairs_.partner[k]]);
+          __builtin_prefetch(&motion_[pairs_.partner[k]]);
+        }
+      particles.force[i] = mass[i] * gravity;
+      particles.torque[i] = {};
+      constexpr std::uint32_t kChunk = 64;
+      std::uint32_t touching[kChunk], apart[kChunk];
+      const Vec3 xi = x[i], vi = v[i], wi = w[i];
+      const double ri = rad[i], mi = mass[i];
+      for (std::uint32_t kb = pairs_.offset[i]; kb < pairs_.offset[i + 1]; kb += kChunk) {
+        const std::uint32_t ke = std::min(kb + kChunk, pairs_.offset[i + 1]);
+        std::uint32_t nt = 0, na = 0;
+        for (std::uint32_t k = kb; k < ke; ++k) {
+          const GrainShape& gj = shape_[pairs_.partner[k]];
+          const double rsum = ri + gj.r;
+          const bool touch = norm2(xi - Vec3{gj.x, gj.y, gj.z}) < rsum * rsum;
+          touching[nt] = k;
+          apart[na] = k;
+          nt += touch;
+          na += !touch;
+        }
+        // A pair apart now and at the last pass has a zero spring and zero entries already:
+        // only pairs that have just separated are cleared (the writes to j's reverse entries
+        // are scattered, and writing zeros over zeros cost a quarter of the stage).
+        for (std::uint32_t q = 0; q < na; ++q) {
+          const std::uint32_t k = apart[q];
+          if (!touched_[k]) continue;
+          touched_[k] = 0;
+          pairs_.spring[k] = {};
+          pair_force_[slot[k]] = pair_torque_j_[slot[k]] = {};
+        }
+        for (std::uint32_t q = 0; q < nt; ++q) {
+          if (batch.size == HertzBatch::kCapacity) flush(batch);
+          const std::uint32_t k = touching[q];
+          const std::uint32_t j = pairs_.partner[k];
+          touched_[k] = 1;
+          const std::size_t s = batch.size++;
+          const GrainShape& gj = shape_[j];
+          const GrainMotion& mj = motion_[j];
+          const Vec3 d = xi - Vec3{gj.x, gj.y, gj.z};
+          const Vec3 rv = vi - mj.velocity;
+          const PairParams& pp = materials.pair(mat[i], mj.material);
+          batch.dx[s] = d.x, batch.dy[s] = d.y, batch.dz[s] = d.z;
+          batch.ri[s] = ri, batch.rj[s] = gj.r, batch.mi[s] = mi, batch.mj[s] = mj.mass;
+          batch.rvx[s] = rv.x, batch.rvy[s] = rv.y, batch.rvz[s] = rv.z;
+          batch.wix[s] = wi.x, batch.wiy[s] = wi.y, batch.wiz[s] = wi.z;
+          batch.wjx[s] = mj.angular_velocity.x, batch.wjy[s] = mj.angular_velocity.y;
+          batch.wjz[s] = mj.angular_velocity.z;
+          batch.youngs[s] = pp.effective_youngs, batch.shear[s] = pp.effective_shear;
+          batch.beta[s] = pp.beta, batch.friction[s] = pp.friction;
+          const Vec3& sp = pairs_.spring[k];
+          batch.sx[s] = sp.x, batch.sy[s] = sp.y, batch.sz[s] = sp.z;
+          batch.owner[s] = static_cast<std::uint32_t>(i);
+          batch.pair[s] = k;
+        }
       }
     }
-    particles.force[i] = f;
-    particles.torque[i] = t;
+    flush(batch);
   }
 
   // Pass 2: what each particle receives as the partner j of earlier particles, in the fixed
@@ -312,9 +365,10 @@ std::size_t World::memory_bytes() const {
   b += bytes_of(pairs_.offset) + bytes_of(pairs_.partner) + bytes_of(pairs_.spring) +
        bytes_of(pairs_.reverse_offset) + bytes_of(pairs_.reverse_pair) + bytes_of(pairs_.reverse_slot);
   b += bytes_of(boundary_.particle) + bytes_of(boundary_.body) + bytes_of(boundary_.spring);
-  b += bytes_of(position_at_build_) + bytes_of(pair_force_) + bytes_of(pair_torque_j_) + bytes_of(boundary_force_) + bytes_of(boundary_torque_) +
+  b += bytes_of(position_at_build_) + bytes_of(pair_force_) + bytes_of(pair_torque_j_) + bytes_of(touched_) + bytes_of(boundary_force_) + bytes_of(boundary_torque_) +
        bytes_of(boundary_body_torque_);
   b += bytes_of(grid_.cell_start()) + bytes_of(grid_.cell_particles()) + bytes_of(grid_.particle_cell());
+  b += bytes_of(batches_) + bytes_of(shape_) + bytes_of(motion_);
   return b;
 }
 
@@ -461,6 +515,7 @@ void World::load(std::istream& in) {
   if (by_pair.size() != pairs_.pairs()) throw std::runtime_error("checkpoint is corrupt (pair torques)");
   pair_torque_j_.resize(by_pair.size());
   for (std::size_t k = 0; k < by_pair.size(); ++k) pair_torque_j_[pairs_.reverse_slot[k]] = by_pair[k];
+  touched_.assign(pairs_.pairs(), 1);
   get_vec(in, boundary_force_);
   get_vec(in, boundary_torque_);
   get_vec(in, boundary_body_torque_);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "intrude/boundary/body.hpp"
+#include "intrude/contact/hertz_batch.hpp"
 #include "intrude/contact/hertz_history.hpp"
 #include "intrude/core/material.hpp"
 #include "intrude/core/particles.hpp"
@@ -89,7 +90,20 @@ class World {
   // Per pair, in the order of the reverse list (entry reverse_slot[k] for pair k): force on i,
   // torque on j.
   std::vector<Vec3> pair_force_, pair_torque_j_;
+  std::vector<std::uint8_t> touched_;  // per pair: touching at the last force pass (or unknown)
   std::vector<Vec3> boundary_force_, boundary_torque_, boundary_body_torque_;
+  // Per grain, what the contact kernel reads of a partner, packed (refreshed every force pass).
+  struct alignas(32) GrainShape {
+    double x, y, z, r;
+  };
+  struct alignas(64) GrainMotion {
+    Vec3 velocity, angular_velocity;
+    double mass;
+    std::uint32_t material;
+  };
+  std::vector<GrainShape> shape_;
+  std::vector<GrainMotion> motion_;
+  std::vector<HertzBatch> batches_;  // one contact batch per OpenMP thread (reused)
   StageTimes times_;
 };
 

@@ -1,0 +1,36 @@
+// The hertz_history kernel over a batch of contacts held as a structure of arrays, so that the
+// compiler can run it in SIMD lanes (the Coulomb cap becomes a per-lane select). Every lane does
+// exactly the operations of hertz_history in the same order, so the results are bit-identical to
+// the scalar kernel (tested); the caller gathers the inputs and scatters the outputs.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace intrude {
+
+struct alignas(64) HertzBatch {
+  static constexpr std::size_t kCapacity = 128;
+  using Lane = double[kCapacity];
+
+  // Inputs per contact. d = x_i - x_j; rv = v_i - v_j; w_i, w_j angular velocities.
+  alignas(64) Lane dx, dy, dz;
+  alignas(64) Lane ri, rj, mi, mj;
+  alignas(64) Lane rvx, rvy, rvz;
+  alignas(64) Lane wix, wiy, wiz, wjx, wjy, wjz;
+  alignas(64) Lane youngs, shear, beta, friction;  // PairParams of the pair
+  // Tangential spring: read, advanced and written back in place.
+  alignas(64) Lane sx, sy, sz;
+  // Outputs: force on i, torque on i, torque on j.
+  alignas(64) Lane fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz;
+  // Bookkeeping for the caller (not touched by the kernel).
+  std::uint32_t owner[kCapacity];
+  std::uint32_t pair[kCapacity];
+  std::size_t size = 0;
+};
+
+// Runs the kernel on lanes [0, batch.size). Every lane must be a touching contact
+// (|d| < r_i + r_j); dt as for hertz_history.
+void hertz_history_batch(HertzBatch& batch, double dt);
+
+}  // namespace intrude

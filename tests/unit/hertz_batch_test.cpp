@@ -1,0 +1,148 @@
+// The SIMD batch kernel against the scalar hertz_history, bit for bit, on random contacts that
+// cover sticking, sliding (spring rescaled), sliding with a zero spring, e = 1 (no damping) and
+// mixed materials; a full batch and a batch whose size is not a multiple of the SIMD width.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "intrude/contact/hertz_batch.hpp"
+#include "intrude/contact/hertz_history.hpp"
+
+namespace intrude {
+namespace {
+
+struct Case {
+  PairParams params;
+  ContactGeometry geometry;
+  ContactKinematics kinematics;
+  Vec3 spring;
+  Vec3 d;  // x_i - x_j
+  double ri, rj, mi, mj;
+};
+
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+
+Vec3 random_vec(std::mt19937_64& rng, double scale) {
+  std::uniform_real_distribution<double> u(-scale, scale);
+  return {u(rng), u(rng), u(rng)};
+}
+
+std::vector<Case> random_cases(std::size_t count, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Material grain{"grain", 1100.0, 5e6, 0.3}, steel{"steel", 7800.0, 2e11, 0.28};
+  std::vector<Case> cases;
+  for (std::size_t c = 0; c < count; ++c) {
+    Case k;
+    const double restitution = (c % 5 == 0) ? 1.0 : 0.2 + 0.7 * u(rng);
+    const double friction = (c % 7 == 0) ? 0.0 : 0.1 + 0.9 * u(rng);
+    k.params = make_pair_params(grain, c % 3 == 0 ? steel : grain, restitution, friction);
+    k.ri = 1e-3 * (0.5 + u(rng));
+    k.rj = 1e-3 * (0.5 + u(rng));
+    k.mi = 1100.0 * 4.18879 * k.ri * k.ri * k.ri;
+    k.mj = 1100.0 * 4.18879 * k.rj * k.rj * k.rj;
+    // Overlaps from 1e-6 to 5 % of the radius sum.
+    const double rsum = k.ri + k.rj;
+    const double dist = rsum * (1.0 - 0.05 * std::pow(u(rng), 3.0) - 1e-9);
+    Vec3 dir = random_vec(rng, 1.0);
+    dir = (1.0 / norm(dir)) * dir;
+    k.d = dist * dir;
+    k.kinematics = {random_vec(rng, 1.0), random_vec(rng, 300.0), random_vec(rng, 300.0)};
+    // Springs: zero, small (sticking) or long (sliding, rescaled).
+    const int kind = static_cast<int>(c % 4);
+    k.spring = kind == 0 ? Vec3{} : random_vec(rng, kind == 1 ? 1e-7 : 1e-4);
+    // The geometry exactly as World::compute_forces builds it.
+    const double r = std::sqrt(norm2(k.d));
+    const double rinv = 1.0 / r;
+    k.geometry.normal = rinv * k.d;
+    k.geometry.overlap = rsum - r;
+    k.geometry.effective_radius = k.ri * k.rj / rsum;
+    k.geometry.effective_mass = k.mi * k.mj / (k.mi + k.mj);
+    k.geometry.lever_i = k.ri - 0.5 * k.geometry.overlap;
+    k.geometry.lever_j = k.rj - 0.5 * k.geometry.overlap;
+    cases.push_back(k);
+  }
+  return cases;
+}
+
+void fill(HertzBatch& b, const std::vector<Case>& cases, std::size_t first, std::size_t count) {
+  b.size = count;
+  for (std::size_t q = 0; q < count; ++q) {
+    const Case& k = cases[first + q];
+    b.dx[q] = k.d.x, b.dy[q] = k.d.y, b.dz[q] = k.d.z;
+    b.ri[q] = k.ri, b.rj[q] = k.rj, b.mi[q] = k.mi, b.mj[q] = k.mj;
+    const ContactKinematics& m = k.kinematics;
+    b.rvx[q] = m.relative_velocity.x, b.rvy[q] = m.relative_velocity.y;
+    b.rvz[q] = m.relative_velocity.z;
+    b.wix[q] = m.angular_velocity_i.x, b.wiy[q] = m.angular_velocity_i.y;
+    b.wiz[q] = m.angular_velocity_i.z;
+    b.wjx[q] = m.angular_velocity_j.x, b.wjy[q] = m.angular_velocity_j.y;
+    b.wjz[q] = m.angular_velocity_j.z;
+    b.youngs[q] = k.params.effective_youngs, b.shear[q] = k.params.effective_shear;
+    b.beta[q] = k.params.beta, b.friction[q] = k.params.friction;
+    b.sx[q] = k.spring.x, b.sy[q] = k.spring.y, b.sz[q] = k.spring.z;
+  }
+}
+
+// Runs `count` cases through both kernels and counts the regimes seen.
+void expect_bitwise_equal(std::size_t count, std::uint64_t seed, int& sliding, int& sticking) {
+  const std::vector<Case> cases = random_cases(count, seed);
+  HertzBatch batch;
+  for (std::size_t first = 0; first < count; first += HertzBatch::kCapacity) {
+    const std::size_t m = std::min(HertzBatch::kCapacity, count - first);
+    fill(batch, cases, first, m);
+    const double dt = 5e-6;
+    hertz_history_batch(batch, dt);
+    for (std::size_t q = 0; q < m; ++q) {
+      const Case& k = cases[first + q];
+      Vec3 spring = k.spring;
+      const ContactForce f = hertz_history(k.params, k.geometry, k.kinematics, spring, dt);
+      const double ft_len = norm(f.force_i - f.normal_force * k.geometry.normal);
+      (ft_len >= k.params.friction * std::fabs(f.normal_force) * (1 - 1e-12) ? sliding
+                                                                             : sticking)++;
+      SCOPED_TRACE(::testing::Message() << "case " << first + q);
+      EXPECT_TRUE(same_bits(batch.fx[q], f.force_i.x)) << batch.fx[q] << " vs " << f.force_i.x;
+      EXPECT_TRUE(same_bits(batch.fy[q], f.force_i.y));
+      EXPECT_TRUE(same_bits(batch.fz[q], f.force_i.z));
+      EXPECT_TRUE(same_bits(batch.tix[q], f.torque_i.x));
+      EXPECT_TRUE(same_bits(batch.tiy[q], f.torque_i.y));
+      EXPECT_TRUE(same_bits(batch.tiz[q], f.torque_i.z));
+      EXPECT_TRUE(same_bits(batch.tjx[q], f.torque_j.x));
+      EXPECT_TRUE(same_bits(batch.tjy[q], f.torque_j.y));
+      EXPECT_TRUE(same_bits(batch.tjz[q], f.torque_j.z));
+      EXPECT_TRUE(same_bits(batch.sx[q], spring.x));
+      EXPECT_TRUE(same_bits(batch.sy[q], spring.y));
+      EXPECT_TRUE(same_bits(batch.sz[q], spring.z));
+    }
+  }
+}
+
+TEST(HertzBatch, MatchesScalarKernelBitForBit) {
+  int sliding = 0, sticking = 0;
+  expect_bitwise_equal(5 * HertzBatch::kCapacity, 7, sliding, sticking);
+  // Both regimes of the Coulomb cap were exercised.
+  EXPECT_GT(sliding, 50);
+  EXPECT_GT(sticking, 50);
+}
+
+TEST(HertzBatch, PartialBatchesMatchToo) {
+  int sliding = 0, sticking = 0;
+  for (std::size_t count : {1u, 3u, 7u, 9u, 17u, 127u})
+    expect_bitwise_equal(count, 100 + count, sliding, sticking);
+}
+
+TEST(HertzBatch, EmptyBatchDoesNothing) {
+  HertzBatch batch;
+  batch.size = 0;
+  batch.fx[0] = 42.0;
+  hertz_history_batch(batch, 5e-6);
+  EXPECT_EQ(batch.fx[0], 42.0);
+}
+
+}  // namespace
+}  // namespace intrude
