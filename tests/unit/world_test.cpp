@@ -42,6 +42,47 @@ TEST(World, SameResultForOneAndTwoThreads) {
   EXPECT_EQ(one.state_checksum(), two.state_checksum());
 }
 
+// Enough grains (about 2200) for several blocks of the contact loop and for both threads.
+RunConfig medium_config() {
+  return parse_run_config("", "medium",
+                          {"particles.diameter=0.006", "container.size=[0.12, 0.10]",
+                           "container.fill_height=0.035", "intruders.depth=0.02", "bed.cache=false"});
+}
+
+TEST(World, SameResultForOneAndTwoThreadsOverSeveralBlocks) {
+  const RunConfig cfg = medium_config();
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  World one = poured(cfg, 10000);
+  omp_set_num_threads(2);
+  World two = poured(cfg, 10000);
+  omp_set_num_threads(saved);
+  ASSERT_GT(one.particles.size(), 2048u);  // at least four blocks of 512
+  EXPECT_GT(one.rebuilds(), 2u);
+  EXPECT_EQ(one.state_checksum(), two.state_checksum());
+}
+
+// Newton's third law over the whole system: the contact forces on the grains (total minus
+// gravity) and the reactions on the walls sum to zero, so no pair is lost or counted twice
+// between the blocks of the contact loop and the reverse-list pass.
+TEST(World, ContactForcesBalance) {
+  const RunConfig cfg = medium_config();
+  World w = poured(cfg, 10000);
+  Vec3 sum{}, abs_sum{};
+  std::size_t loaded = 0;
+  for (std::size_t i = 0; i < w.particles.size(); ++i) {
+    const Vec3 c = w.particles.force[i] - w.particles.mass[i] * w.settings.gravity;
+    sum += c;
+    abs_sum += Vec3{std::fabs(c.x), std::fabs(c.y), std::fabs(c.z)};
+    loaded += norm(c) > 0.0;
+  }
+  for (const Body& b : w.bodies) sum += b.force;
+  EXPECT_GT(loaded, w.particles.size() / 5);  // the first grains have landed and touch
+  EXPECT_LT(std::fabs(sum.x), 1e-12 * abs_sum.x + 1e-15);
+  EXPECT_LT(std::fabs(sum.y), 1e-12 * abs_sum.y + 1e-15);
+  EXPECT_LT(std::fabs(sum.z), 1e-12 * abs_sum.z + 1e-15);
+}
+
 TEST(World, CheckpointContinuesBitForBit) {
   const RunConfig cfg = tiny_config();
   World a = poured(cfg, 3000);

@@ -26,6 +26,7 @@ struct alignas(64) HertzBatch {
   // Bookkeeping for the caller (not touched by the kernel).
   std::uint32_t owner[kCapacity];
   std::uint32_t pair[kCapacity];
+  std::uint32_t partner[kCapacity];
   std::size_t size = 0;
 };
 

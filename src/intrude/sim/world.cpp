@@ -27,6 +27,11 @@ using Clock = std::chrono::steady_clock;
 constexpr std::size_t kParallelMin = 512;
 // How many particles ahead the contact loop prefetches the partners' records.
 constexpr std::size_t kPrefetchAhead = 4;
+
+// Particles per block of the contact loop: a function of n only, so that results do not depend
+// on the number of threads. Large blocks keep most pairs inside one block (a pair's partner is
+// up to about one layer of cells ahead); n/16 leaves enough blocks to share among threads.
+std::size_t particle_block(std::size_t n) { return std::clamp<std::size_t>(n / 16, 512, 16384); }
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -131,8 +136,9 @@ void World::rebuild() {
 
   position_at_build_ = particles.position;
   for (Body& b : bodies) b.moved_since_build = 0.0;
-  pair_force_.assign(pairs_.pairs(), Vec3{});
-  pair_torque_j_.assign(pairs_.pairs(), Vec3{});
+  contact_force_.assign(pairs_.pairs(), Vec3{});
+  cross_force_.assign(pairs_.pairs(), Vec3{});
+  cross_torque_j_.assign(pairs_.pairs(), Vec3{});
   touched_.assign(pairs_.pairs(), 1);  // the first pass clears the springs of pairs now apart
   boundary_force_.assign(boundary_.size(), Vec3{});
   boundary_torque_.assign(boundary_.size(), Vec3{});
@@ -173,26 +179,44 @@ void World::compute_forces(double spring_dt) {
   const auto& mass = particles.mass;
   const auto& mat = particles.material;
 
-  // Pass 1, per particle i over its half list: the force on i is summed (gravity first, then
-  // the touching pairs in list order); what j receives is written to the pair's
-  // entry in j's reverse list, so that pass 2 reads it contiguously. The candidates are first
-  // split, without branches, into touching and not touching: whether a pair touches is close to
-  // random, and a branch on it per pair costs a misprediction about every other pair.
+  // Pass 1 runs over fixed blocks of consecutive particles (their size depends on n only, not on
+  // the thread count). Per particle i, over its half list: the force on i is summed (gravity
+  // first, then the touching pairs in list order). What partner j receives is added to j at
+  // once when j is in the same block (blocks own disjoint particles, so no two threads write
+  // the same particle); when j is in a later block it goes to the pair's entry in j's reverse
+  // list and pass 2 adds it. Each particle's sum therefore has one fixed order: gravity, the
+  // contributions from its own block in list order, then those from earlier blocks in the order
+  // of the reverse list, whatever the number of threads.
+  //
+  // The candidates are first split, without branches, into touching and not touching: whether a
+  // pair touches is close to random, and a branch on it per pair costs a misprediction about
+  // every other pair. The touching contacts are gathered into a batch (structure of arrays),
+  // computed in SIMD lanes, and scattered back in gathering order.
   const Vec3 gravity = settings.gravity;
   const auto& slot = pairs_.reverse_slot;
+  const std::size_t block = particle_block(n);
+  const std::size_t nblocks = n ? (n + block - 1) / block : 0;
   const int max_threads = omp_get_max_threads();
   if (batches_.size() < static_cast<std::size_t>(max_threads)) batches_.resize(max_threads);
-  // The touching contacts are gathered into a batch (structure of arrays), computed in SIMD
-  // lanes, and scattered back in gathering order, so each sum keeps the order above.
-  const auto flush = [&](HertzBatch& b) {
+  auto& force = particles.force;
+  auto& torque = particles.torque;
+  const auto flush = [&](HertzBatch& b, std::size_t block_end) {
     hertz_history_batch(b, dt);
     for (std::size_t q = 0; q < b.size; ++q) {
-      const std::uint32_t i = b.owner[q], k = b.pair[q];
-      particles.force[i] += Vec3{b.fx[q], b.fy[q], b.fz[q]};
-      particles.torque[i] += Vec3{b.tix[q], b.tiy[q], b.tiz[q]};
+      const std::uint32_t i = b.owner[q], k = b.pair[q], j = b.partner[q];
+      const Vec3 fi{b.fx[q], b.fy[q], b.fz[q]};
+      const Vec3 tj{b.tjx[q], b.tjy[q], b.tjz[q]};
+      force[i] += fi;
+      torque[i] += Vec3{b.tix[q], b.tiy[q], b.tiz[q]};
       pairs_.spring[k] = {b.sx[q], b.sy[q], b.sz[q]};
-      pair_force_[slot[k]] = {b.fx[q], b.fy[q], b.fz[q]};
-      pair_torque_j_[slot[k]] = {b.tjx[q], b.tjy[q], b.tjz[q]};
+      contact_force_[k] = fi;
+      if (j < block_end) {
+        force[j] -= fi;
+        torque[j] += tj;
+      } else {
+        cross_force_[slot[k]] = fi;
+        cross_torque_j_[slot[k]] = tj;
+      }
     }
     b.size = 0;
   };
@@ -214,87 +238,96 @@ void World::compute_forces(double spring_dt) {
   {
     HertzBatch& batch = batches_[static_cast<std::size_t>(omp_get_thread_num())];
     batch.size = 0;
-#pragma omp for schedule(static) nowait
-    for (std::size_t i = 0; i < n; ++i) {
-      // The partners of a particle a few slots ahead are fetched now: the records of j are
-      // close in memory but spread over more streams than the hardware prefetcher follows.
-      if (i + kPrefetchAhead < n)
-        for (std::uint32_t k = pairs_.offset[i + kPrefetchAhead];
-             k < pairs_.offset[i + kPrefetchAhead + 1]; ++k) {
-          __builtin_prefetch(&shape_[pairs_.partner[k]]);
-          __builtin_prefetch(&motion_[pairs_.partner[k]]);
-        }
-      particles.force[i] = mass[i] * gravity;
-      particles.torque[i] = {};
-      constexpr std::uint32_t kChunk = 64;
-      std::uint32_t touching[kChunk], apart[kChunk];
-      const Vec3 xi = x[i], vi = v[i], wi = w[i];
-      const double ri = rad[i], mi = mass[i];
-      for (std::uint32_t kb = pairs_.offset[i]; kb < pairs_.offset[i + 1]; kb += kChunk) {
-        const std::uint32_t ke = std::min(kb + kChunk, pairs_.offset[i + 1]);
-        std::uint32_t nt = 0, na = 0;
-        for (std::uint32_t k = kb; k < ke; ++k) {
-          const GrainShape& gj = shape_[pairs_.partner[k]];
-          const double rsum = ri + gj.r;
-          const bool touch = norm2(xi - Vec3{gj.x, gj.y, gj.z}) < rsum * rsum;
-          touching[nt] = k;
-          apart[na] = k;
-          nt += touch;
-          na += !touch;
-        }
-        // A pair apart now and at the last pass has a zero spring and zero entries already:
-        // only pairs that have just separated are cleared (the writes to j's reverse entries
-        // are scattered, and writing zeros over zeros cost a quarter of the stage).
-        for (std::uint32_t q = 0; q < na; ++q) {
-          const std::uint32_t k = apart[q];
-          if (!touched_[k]) continue;
-          touched_[k] = 0;
-          pairs_.spring[k] = {};
-          pair_force_[slot[k]] = pair_torque_j_[slot[k]] = {};
-        }
-        for (std::uint32_t q = 0; q < nt; ++q) {
-          if (batch.size == HertzBatch::kCapacity) flush(batch);
-          const std::uint32_t k = touching[q];
-          const std::uint32_t j = pairs_.partner[k];
-          touched_[k] = 1;
-          const std::size_t s = batch.size++;
-          const GrainShape& gj = shape_[j];
-          const GrainMotion& mj = motion_[j];
-          const Vec3 d = xi - Vec3{gj.x, gj.y, gj.z};
-          const Vec3 rv = vi - mj.velocity;
-          const PairParams& pp = materials.pair(mat[i], mj.material);
-          batch.dx[s] = d.x, batch.dy[s] = d.y, batch.dz[s] = d.z;
-          batch.ri[s] = ri, batch.rj[s] = gj.r, batch.mi[s] = mi, batch.mj[s] = mj.mass;
-          batch.rvx[s] = rv.x, batch.rvy[s] = rv.y, batch.rvz[s] = rv.z;
-          batch.wix[s] = wi.x, batch.wiy[s] = wi.y, batch.wiz[s] = wi.z;
-          batch.wjx[s] = mj.angular_velocity.x, batch.wjy[s] = mj.angular_velocity.y;
-          batch.wjz[s] = mj.angular_velocity.z;
-          batch.youngs[s] = pp.effective_youngs, batch.shear[s] = pp.effective_shear;
-          batch.beta[s] = pp.beta, batch.friction[s] = pp.friction;
-          const Vec3& sp = pairs_.spring[k];
-          batch.sx[s] = sp.x, batch.sy[s] = sp.y, batch.sz[s] = sp.z;
-          batch.owner[s] = static_cast<std::uint32_t>(i);
-          batch.pair[s] = k;
+#pragma omp for schedule(static)
+    for (std::size_t blk = 0; blk < nblocks; ++blk) {
+      const std::size_t b0 = blk * block, b1 = std::min(n, b0 + block);
+      for (std::size_t i = b0; i < b1; ++i) {
+        force[i] = mass[i] * gravity;
+        torque[i] = {};
+      }
+      for (std::size_t i = b0; i < b1; ++i) {
+        // The partners of a particle a few slots ahead are fetched now: the records of j are
+        // close in memory but spread over more streams than the hardware prefetcher follows.
+        if (i + kPrefetchAhead < n)
+          for (std::uint32_t k = pairs_.offset[i + kPrefetchAhead];
+               k < pairs_.offset[i + kPrefetchAhead + 1]; ++k) {
+            __builtin_prefetch(&shape_[pairs_.partner[k]]);
+            __builtin_prefetch(&motion_[pairs_.partner[k]]);
+          }
+        constexpr std::uint32_t kChunk = 64;
+        std::uint32_t touching[kChunk], apart[kChunk];
+        const Vec3 xi = x[i], vi = v[i], wi = w[i];
+        const double ri = rad[i], mi = mass[i];
+        for (std::uint32_t kb = pairs_.offset[i]; kb < pairs_.offset[i + 1]; kb += kChunk) {
+          const std::uint32_t ke = std::min(kb + kChunk, pairs_.offset[i + 1]);
+          std::uint32_t nt = 0, na = 0;
+          for (std::uint32_t k = kb; k < ke; ++k) {
+            const GrainShape& gj = shape_[pairs_.partner[k]];
+            const double rsum = ri + gj.r;
+            const bool touch = norm2(xi - Vec3{gj.x, gj.y, gj.z}) < rsum * rsum;
+            touching[nt] = k;
+            apart[na] = k;
+            nt += touch;
+            na += !touch;
+          }
+          // A pair apart now and at the last pass has a zero spring and zero entries already:
+          // only pairs that have just separated are cleared (writing zeros over zeros into
+          // the scattered reverse entries cost a quarter of the stage).
+          for (std::uint32_t q = 0; q < na; ++q) {
+            const std::uint32_t k = apart[q];
+            if (!touched_[k]) continue;
+            touched_[k] = 0;
+            pairs_.spring[k] = {};
+            contact_force_[k] = {};
+            if (pairs_.partner[k] >= b1) cross_force_[slot[k]] = cross_torque_j_[slot[k]] = {};
+          }
+          for (std::uint32_t q = 0; q < nt; ++q) {
+            if (batch.size == HertzBatch::kCapacity) flush(batch, b1);
+            const std::uint32_t k = touching[q];
+            const std::uint32_t j = pairs_.partner[k];
+            touched_[k] = 1;
+            const std::size_t s = batch.size++;
+            const GrainShape& gj = shape_[j];
+            const GrainMotion& mj = motion_[j];
+            const Vec3 d = xi - Vec3{gj.x, gj.y, gj.z};
+            const Vec3 rv = vi - mj.velocity;
+            const PairParams& pp = materials.pair(mat[i], mj.material);
+            batch.dx[s] = d.x, batch.dy[s] = d.y, batch.dz[s] = d.z;
+            batch.ri[s] = ri, batch.rj[s] = gj.r, batch.mi[s] = mi, batch.mj[s] = mj.mass;
+            batch.rvx[s] = rv.x, batch.rvy[s] = rv.y, batch.rvz[s] = rv.z;
+            batch.wix[s] = wi.x, batch.wiy[s] = wi.y, batch.wiz[s] = wi.z;
+            batch.wjx[s] = mj.angular_velocity.x, batch.wjy[s] = mj.angular_velocity.y;
+            batch.wjz[s] = mj.angular_velocity.z;
+            batch.youngs[s] = pp.effective_youngs, batch.shear[s] = pp.effective_shear;
+            batch.beta[s] = pp.beta, batch.friction[s] = pp.friction;
+            const Vec3& sp = pairs_.spring[k];
+            batch.sx[s] = sp.x, batch.sy[s] = sp.y, batch.sz[s] = sp.z;
+            batch.owner[s] = static_cast<std::uint32_t>(i);
+            batch.pair[s] = k;
+            batch.partner[s] = j;
+          }
         }
       }
+      flush(batch, b1);
     }
-    flush(batch);
   }
 
-  // Pass 2: what each particle receives as the partner j of earlier particles, in the fixed
-  // order of the reverse index, so the sums do not depend on the number of threads.
+  // Pass 2: what each particle receives from earlier blocks, in the fixed order of the reverse
+  // index. The reverse list of a particle ascends by pair, and the pairs of the earlier blocks
+  // come first: they are the entries below the first pair of the particle's own block.
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
-    if (r0 == r1) continue;
-    Vec3 f = particles.force[i];
-    Vec3 t = particles.torque[i];
-    for (std::uint32_t r = r0; r < r1; ++r) {
-      f -= pair_force_[r];
-      t += pair_torque_j_[r];
+    const std::uint32_t own_block_pairs = pairs_.offset[(i / block) * block];
+    if (r0 == r1 || pairs_.reverse_pair[r0] >= own_block_pairs) continue;
+    Vec3 f = force[i];
+    Vec3 t = torque[i];
+    for (std::uint32_t r = r0; r < r1 && pairs_.reverse_pair[r] < own_block_pairs; ++r) {
+      f -= cross_force_[r];
+      t += cross_torque_j_[r];
     }
-    particles.force[i] = f;
-    particles.torque[i] = t;
+    force[i] = f;
+    torque[i] = t;
   }
   times_.pair += seconds_since(t0);
 
@@ -365,7 +398,8 @@ std::size_t World::memory_bytes() const {
   b += bytes_of(pairs_.offset) + bytes_of(pairs_.partner) + bytes_of(pairs_.spring) +
        bytes_of(pairs_.reverse_offset) + bytes_of(pairs_.reverse_pair) + bytes_of(pairs_.reverse_slot);
   b += bytes_of(boundary_.particle) + bytes_of(boundary_.body) + bytes_of(boundary_.spring);
-  b += bytes_of(position_at_build_) + bytes_of(pair_force_) + bytes_of(pair_torque_j_) + bytes_of(touched_) + bytes_of(boundary_force_) + bytes_of(boundary_torque_) +
+  b += bytes_of(position_at_build_) + bytes_of(contact_force_) + bytes_of(cross_force_) + bytes_of(cross_torque_j_) +
+       bytes_of(touched_) + bytes_of(boundary_force_) + bytes_of(boundary_torque_) +
        bytes_of(boundary_body_torque_);
   b += bytes_of(grid_.cell_start()) + bytes_of(grid_.cell_particles()) + bytes_of(grid_.particle_cell());
   b += bytes_of(batches_) + bytes_of(shape_) + bytes_of(motion_);
@@ -450,11 +484,11 @@ void World::save(std::ostream& out) const {
   put(out, times_);
   // The last force pass per contact (snapshots and statistics read them right after a load).
   // Per pair k in list order (kept in reverse-list order in memory).
-  std::vector<Vec3> by_pair(pair_force_.size());
-  for (std::size_t k = 0; k < by_pair.size(); ++k) by_pair[k] = pair_force_[pairs_.reverse_slot[k]];
-  put_vec(out, by_pair);
+  // The torques on j are those of the cross-block pairs (the others are not kept).
+  put_vec(out, contact_force_);
   put_vec(out, std::vector<Vec3>{});  // was the torque on i per contact (format 03 keeps the slot)
-  for (std::size_t k = 0; k < by_pair.size(); ++k) by_pair[k] = pair_torque_j_[pairs_.reverse_slot[k]];
+  std::vector<Vec3> by_pair(cross_torque_j_.size());
+  for (std::size_t k = 0; k < by_pair.size(); ++k) by_pair[k] = cross_torque_j_[pairs_.reverse_slot[k]];
   put_vec(out, by_pair);
   put_vec(out, boundary_force_);
   put_vec(out, boundary_torque_);
@@ -504,17 +538,22 @@ void World::load(std::istream& in) {
   get_vec(in, position_at_build_);
   get(in, times_);
   fill_reverse_slots(pairs_);
-  std::vector<Vec3> by_pair;
+  get_vec(in, contact_force_);
+  if (contact_force_.size() != pairs_.pairs())
+    throw std::runtime_error("checkpoint is corrupt (pair forces)");
+  std::vector<Vec3> by_pair;  // files written before the slot was emptied hold the torques on i
   get_vec(in, by_pair);
-  if (by_pair.size() != pairs_.pairs()) throw std::runtime_error("checkpoint is corrupt (pair forces)");
-  pair_force_.resize(by_pair.size());
-  for (std::size_t k = 0; k < by_pair.size(); ++k) pair_force_[pairs_.reverse_slot[k]] = by_pair[k];
-  std::vector<Vec3> unused;  // files written before the slot was emptied hold the torques on i
-  get_vec(in, unused);
   get_vec(in, by_pair);
   if (by_pair.size() != pairs_.pairs()) throw std::runtime_error("checkpoint is corrupt (pair torques)");
-  pair_torque_j_.resize(by_pair.size());
-  for (std::size_t k = 0; k < by_pair.size(); ++k) pair_torque_j_[pairs_.reverse_slot[k]] = by_pair[k];
+  // Pass 2 reads only entries that pass 1 of the same force pass writes (or clears: every pair
+  // counts as touching before the first pass), so the reverse-list buffers need no restoring
+  // beyond their size; the forces are restored for the cross pairs all the same.
+  cross_force_.resize(by_pair.size());
+  cross_torque_j_.resize(by_pair.size());
+  for (std::size_t k = 0; k < by_pair.size(); ++k) {
+    cross_force_[pairs_.reverse_slot[k]] = contact_force_[k];
+    cross_torque_j_[pairs_.reverse_slot[k]] = by_pair[k];
+  }
   touched_.assign(pairs_.pairs(), 1);
   get_vec(in, boundary_force_);
   get_vec(in, boundary_torque_);
@@ -534,7 +573,7 @@ void World::load(std::istream& in) {
     get(in, b.torque);
     get(in, b.moved_since_build);
   }
-  if (pair_force_.size() != pairs_.pairs() || boundary_force_.size() != boundary_.size())
+  if (contact_force_.size() != pairs_.pairs() || boundary_force_.size() != boundary_.size())
     throw std::runtime_error("checkpoint is corrupt (contact arrays)");
   ready_ = true;
 }

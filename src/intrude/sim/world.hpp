@@ -58,7 +58,7 @@ class World {
   const BoundaryList& boundary_list() const { return boundary_; }
   const StageTimes& stage_times() const { return times_; }
   // Force on the first particle of pair k (list order) from the last force pass.
-  Vec3 pair_force(std::size_t k) const { return pair_force_[pairs_.reverse_slot[k]]; }
+  Vec3 pair_force(std::size_t k) const { return contact_force_[k]; }
   const std::vector<Vec3>& boundary_forces() const { return boundary_force_; }
 
   double kinetic_energy() const;  // translational + rotational, J (fixed summation order)
@@ -87,9 +87,11 @@ class World {
   PairList pairs_;
   BoundaryList boundary_;
   std::vector<Vec3> position_at_build_;
-  // Per pair, in the order of the reverse list (entry reverse_slot[k] for pair k): force on i,
-  // torque on j.
-  std::vector<Vec3> pair_force_, pair_torque_j_;
+  // Per pair k: the force on i of the last pass (zero when apart).
+  std::vector<Vec3> contact_force_;
+  // Per pair, in the order of the reverse list (entry reverse_slot[k] for pair k): force on i
+  // and torque on j of the pairs whose partner is in a later block of the contact loop.
+  std::vector<Vec3> cross_force_, cross_torque_j_;
   std::vector<std::uint8_t> touched_;  // per pair: touching at the last force pass (or unknown)
   std::vector<Vec3> boundary_force_, boundary_torque_, boundary_body_torque_;
   // Per grain, what the contact kernel reads of a partner, packed (refreshed every force pass).
