@@ -64,6 +64,12 @@ TEST(Config, BedCacheKeyDependsOnlyOnBedParameters) {
   EXPECT_EQ(bed_cache_key(a), bed_cache_key(gap));
   EXPECT_NE(bed_cache_key(a), bed_cache_key(seed));
   EXPECT_NE(bed_cache_key(a), bed_cache_key(mu));
+  // Compacting the column makes another bed; leaving the key unset keeps the old keys.
+  const RunConfig compact = parse_run_config("", "t", {"bed.compact_packing_fraction=0.55"});
+  const RunConfig unset = parse_run_config("", "t", {"bed.compact_packing_fraction=0"});
+  EXPECT_NE(bed_cache_key(a), bed_cache_key(compact));
+  EXPECT_EQ(bed_cache_key(a), bed_cache_key(unset));
+  EXPECT_FALSE(config_to_json(a)["bed"].contains("compact_packing_fraction"));
 }
 
 // Each bad input must fail with a message naming the key and the offending value.
@@ -107,7 +113,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"[run]\nthreads = 1.5\n", "run.threads", "1.5"},
         BadCase{"[container]\nsize = [0.25]\n", "container.size", "0.25"},
         BadCase{"[particles]\ndiameter_min = 0.001\n", "particles.diameter_max", "missing"},
-        BadCase{"[bed]\npacking_fraction = 0.8\n", "bed.packing_fraction", "0.8"}),
+        BadCase{"[bed]\npacking_fraction = 0.8\n", "bed.packing_fraction", "0.8"},
+        BadCase{"[bed]\ncompact_packing_fraction = 0.62\n", "bed.compact_packing_fraction", "0.62"},
+        BadCase{"[bed]\ncompact_packing_fraction = 0.2\n", "bed.compact_packing_fraction", "0.2"}),
     [](const ::testing::TestParamInfo<BadCase>& param_info) {
       std::string name = param_info.param.key;
       for (char& c : name)

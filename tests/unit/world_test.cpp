@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -81,6 +82,44 @@ TEST(World, ContactForcesBalance) {
   EXPECT_LT(std::fabs(sum.x), 1e-12 * abs_sum.x + 1e-15);
   EXPECT_LT(std::fabs(sum.y), 1e-12 * abs_sum.y + 1e-15);
   EXPECT_LT(std::fabs(sum.z), 1e-12 * abs_sum.z + 1e-15);
+}
+
+// The compacted column: no overlaps left (brute force over all pairs), every grain inside the
+// container, the column shortened to about the insertion/target ratio, the same on every call.
+TEST(Bed, CompactColumnRemovesOverlaps) {
+  const RunConfig cfg = tiny_config();
+  auto compacted = [&](double phi, int& sweeps) {
+    World w = make_container(cfg);
+    insert_particles(w, cfg, particle_count_for(cfg));
+    sweeps = compact_column(w, cfg, phi);
+    return w;
+  };
+  World loose = make_container(cfg);
+  insert_particles(loose, cfg, particle_count_for(cfg));
+  double top0 = 0.0;
+  for (const Vec3& x : loose.particles.position) top0 = std::max(top0, x.z);
+  int sweeps = 0;
+  const World w = compacted(0.55, sweeps);
+  const Particles& p = w.particles;
+  const double d = cfg.particles.diameter, r = 0.5 * d;
+  EXPECT_GT(sweeps, 0);  // the scaled column had overlaps to resolve
+  double worst = 0.0, top = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    top = std::max(top, p.position[i].z);
+    EXPECT_GE(p.position[i].x, r);
+    EXPECT_LE(p.position[i].x, cfg.container.size_x - r);
+    EXPECT_GE(p.position[i].y, r);
+    EXPECT_LE(p.position[i].y, cfg.container.size_y - r);
+    EXPECT_GE(p.position[i].z, r);
+    for (std::size_t j = i + 1; j < p.size(); ++j)
+      worst = std::max(worst, 2.0 * r - norm(p.position[i] - p.position[j]));
+  }
+  EXPECT_LE(worst, 1e-6 * d);
+  const double expected = r + (top0 - r) * cfg.bed.insertion_packing_fraction / 0.55;
+  EXPECT_NEAR(top, expected, 0.1 * expected);
+  int again = 0;
+  EXPECT_EQ(compacted(0.55, again).particles.position, p.position);
+  EXPECT_EQ(again, sweeps);
 }
 
 TEST(World, CheckpointContinuesBitForBit) {

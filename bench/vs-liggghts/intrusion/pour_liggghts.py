@@ -74,6 +74,9 @@ def main(argv=None):
     ap.add_argument("--like", metavar="RUN_DIR",
                     help="take the particle count, diameter(s), box, dt and materials from an "
                          "intrude RUN_DIR/summary.json (for a like-for-like bed-preparation timing)")
+    ap.add_argument("--contacts", action="store_true",
+                    help="after settling, dump the normal force of every grain-grain contact to "
+                         "liggghts_pour/contacts.dump (compute pair/gran/local force_normal)")
     ap.add_argument("--out", required=True, help="output directory")
     args = ap.parse_args(argv)
     if args.like:
@@ -146,10 +149,17 @@ variable s equal step
 print "SETTLED_STEP ${{s}}"
 write_dump all custom bed.dump id x y z radius density modify format "%d %.17g %.17g %.17g %.17g %.17g"
 """
+    if args.contacts:
+        deck += """compute cpl all pair/gran/local force_normal
+dump dcl all local 1 contacts.dump c_cpl[1] c_cpl[2] c_cpl[3]
+run 1
+"""
     (work / "in.pour").write_text(deck)
     print(f"pouring {args.n} particles (d = {args.d} m) into {Lx} x {Ly} m, dt = {args.dt} s ...", flush=True)
     text, wall_total = lig.run("in.pour", work, args.np, args.liggghts)
     loops = lig.loop_times(text)
+    if args.contacts:
+        loops = loops[:-1]  # the one step that dumps the contacts is not part of the settling
     steps = sum(l[2] for l in loops)
     loop_s = sum(l[0] for l in loops)
     b = lig.read_dump(work / "bed.dump")

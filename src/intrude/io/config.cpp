@@ -166,6 +166,11 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   bed.particle_count = static_cast<std::uint64_t>(count);
   r.number("bed.insertion_packing_fraction", bed.insertion_packing_fraction,
            [](double v) { return v > 0.0 && v <= 0.35; }, "must be in (0, 0.35] (random insertion)");
+  const double ins = bed.insertion_packing_fraction;
+  r.number("bed.compact_packing_fraction", bed.compact_packing_fraction,
+           [ins](double v) { return v == 0.0 || (v > ins && v <= 0.58); },
+           fmt::format("must be 0 (fall from the insertion column) or in "
+                       "(bed.insertion_packing_fraction = {}, 0.58]", ins).c_str());
   r.number("bed.settle_energy_ratio", bed.settle_energy_ratio, positive, kPositive);
   r.number("bed.settle_check_interval", bed.settle_check_interval, positive, kPositive);
   r.number("bed.max_settle_time", bed.max_settle_time, positive, kPositive);
@@ -273,6 +278,10 @@ nlohmann::json config_to_json(const RunConfig& c) {
               {"wall_margin_over_d", b.wall_margin_over_d},
               {"cache", b.cache},
               {"cache_dir", b.cache_dir}};
+  // Written only when set, so that configs, bed-cache keys and sweep fingerprints from before
+  // the key existed stay the same.
+  if (b.compact_packing_fraction > 0.0)
+    j["bed"]["compact_packing_fraction"] = b.compact_packing_fraction;
   j["output"] = {{"snapshots", c.output.snapshots}, {"snapshot_depths", c.output.snapshot_depths}};
   j["run"] = {{"timestep", c.run.timestep},
               {"threads", c.run.threads},

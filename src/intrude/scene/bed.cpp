@@ -1,14 +1,18 @@
 // Bed preparation: container, random insertion, pour and settle, optional densification.
 #include "intrude/scene/bed.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <unordered_map>
 
+#include "intrude/neighbor/cell_grid.hpp"
+#include "intrude/neighbor/pair_list.hpp"
 #include "intrude/scene/measure.hpp"
 
 namespace intrude {
@@ -140,6 +144,59 @@ void insert_particles(World& world, const RunConfig& cfg, std::uint64_t count) {
     world.particles.add(placed[k], {}, {}, placed_r[k], ps.density, kParticleMaterial);
 }
 
+int compact_column(World& world, const RunConfig& cfg, double phi) {
+  Particles& p = world.particles;
+  const std::size_t n = p.size();
+  const double lx = cfg.container.size_x, ly = cfg.container.size_y;
+  const double scale = cfg.bed.insertion_packing_fraction / phi;
+  for (std::size_t i = 0; i < n; ++i)
+    p.position[i].z = p.radius[i] + (p.position[i].z - p.radius[i]) * scale;
+  double rmax = 0.0;
+  for (double r : p.radius) rmax = std::max(rmax, r);
+  const double d = cfg.particles.smallest_diameter();
+  const double tolerance = 1e-6 * d, skin = 0.2 * d;
+  CellGrid grid;
+  PairList list;
+  std::vector<Vec3> shift(n), at_build;
+  const auto moved_half_skin = [&] {
+    for (std::size_t i = 0; i < n; ++i)
+      if (norm2(p.position[i] - at_build[i]) > 0.25 * skin * skin) return true;
+    return false;
+  };
+  constexpr int kMaxSweeps = 5000;
+  for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
+    // The list holds pairs within the skin; rebuilt once a grain may have moved half of it.
+    if (sweep == 0 || moved_half_skin()) {
+      grid.build(p.position, 2.0 * rmax + skin);
+      build_pair_list(grid, p.position, p.radius, skin, list);
+      at_build = p.position;
+    }
+    std::fill(shift.begin(), shift.end(), Vec3{});
+    double worst = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
+        const std::uint32_t j = list.partner[k];
+        const Vec3 dx = p.position[i] - p.position[j];
+        const double dist = norm(dx);
+        const double overlap = p.radius[i] + p.radius[j] - dist;
+        if (overlap <= 0.0) continue;
+        worst = std::max(worst, overlap);
+        // Half the overlap each, and a little more so that touching pairs come apart.
+        const Vec3 push = ((0.5 * overlap + 0.25 * tolerance) / dist) * dx;
+        shift[i] += push;
+        shift[j] -= push;
+      }
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = p.radius[i];
+      const Vec3 x = p.position[i] + shift[i];
+      p.position[i] = {std::clamp(x.x, r, lx - r), std::clamp(x.y, r, ly - r), std::max(x.z, r)};
+    }
+    if (worst <= tolerance) return sweep;
+  }
+  throw std::runtime_error("bed.compact_packing_fraction = " + std::to_string(phi) +
+                           ": grains still overlap after 5000 sweeps; use a lower value");
+}
+
 double settling_energy_ratio(const World& world, const RunConfig& cfg) {
   const std::size_t n = world.particles.size();
   if (n == 0) return 0.0;
@@ -209,10 +266,19 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
     state = *resume;  // the world was loaded from the checkpoint by the caller
   } else {
     insert_particles(world, cfg, particle_count_for(cfg));
+    const double phi_c = cfg.bed.compact_packing_fraction;
+    if (phi_c > 0.0) compact_column(world, cfg, phi_c);
     double ztop = 0.0;
     for (const Vec3& x : world.particles.position) ztop = std::max(ztop, x.z);
-    // Grains need at least the free-fall time from the top of the column to land.
-    state.fall_time = std::sqrt(2.0 * ztop / 9.81);
+    // Grains need at least the free-fall time from the top of the column to land. From a
+    // compacted column they fall only the difference to the settled height.
+    double fall = ztop;
+    if (phi_c > 0.0) {
+      const double phi_end = cfg.bed.packing_fraction > 0.0 ? cfg.bed.packing_fraction
+                                                            : cfg.bed.pour_packing_fraction;
+      fall = std::max(ztop * (1.0 - phi_c / phi_end), 2.0 * cfg.particles.largest_diameter());
+    }
+    state.fall_time = std::sqrt(2.0 * fall / 9.81);
     world.setup();
   }
   struct Phase {

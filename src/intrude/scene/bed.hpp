@@ -49,6 +49,13 @@ std::uint64_t particle_count_for(const RunConfig& cfg);
 // floor up to the height that gives bed.insertion_packing_fraction. Deterministic in bed.seed.
 void insert_particles(World& world, const RunConfig& cfg, std::uint64_t count);
 
+// Compacts the inserted grains geometrically to packing fraction `phi` of the column: heights
+// above the floor are scaled by insertion_packing_fraction / phi, then overlapping grains are
+// pushed apart (Jacobi sweeps, half the overlap to each grain, the walls as hard limits) until
+// no overlap exceeds 1e-6 d. Velocities are not touched. Deterministic; returns the sweeps
+// taken and throws if the overlaps do not resolve (phi too close to jamming).
+int compact_column(World& world, const RunConfig& cfg, double phi);
+
 // Friction to densify with for a target packing fraction, interpolated in a calibration of
 // monodisperse beds with the paper's material (docs/physics.md, Sec. 7.4); clamped to the
 // calibrated range [0.05, 0.5].

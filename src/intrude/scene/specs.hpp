@@ -60,6 +60,9 @@ struct BedSpec {
   double pour_packing_fraction = 0.60;  // expected for a plain pour: sets the particle count
   std::uint64_t particle_count = 0;     // 0: from fill height and the packing fraction above
   double insertion_packing_fraction = 0.30;  // of the random loose packing grains fall from
+  // 0: grains fall from the insertion column. Otherwise the column is first compacted
+  // geometrically to this packing fraction (no overlaps), so that grains fall a short way.
+  double compact_packing_fraction = 0.0;
   double settle_energy_ratio = 1e-4;    // settled when mean KE per grain < this * m g d
   double settle_check_interval = 2e-3;  // s of simulated time between checks
   double max_settle_time = 5.0;         // s; beyond it preparation fails
