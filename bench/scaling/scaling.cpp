@@ -98,6 +98,7 @@ int main(int argc, char** argv) {
                           p.material[i]);
         }
     add_rods(w, c);
+    w.record_pair_forces = false;  // as during an intrusion between snapshots
     w.setup();
     w.run(static_cast<std::uint64_t>(warmup));
     const StageTimes before = w.stage_times();

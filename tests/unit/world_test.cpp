@@ -122,6 +122,32 @@ TEST(Bed, CompactColumnRemovesOverlaps) {
   EXPECT_EQ(again, sweeps);
 }
 
+// Recording the per-pair forces only on the last step changes nothing in the dynamics, and the
+// recorded forces of the touching pairs are those of a world that recorded them every step.
+TEST(World, PairForcesRecordedOnDemand) {
+  const RunConfig cfg = tiny_config();
+  World always = poured(cfg, 1);
+  World on_demand = poured(cfg, 1);
+  on_demand.record_pair_forces = false;
+  always.run(11999);
+  on_demand.run(11998);
+  on_demand.record_pair_forces = true;
+  on_demand.run(1);
+  EXPECT_EQ(always.state_checksum(), on_demand.state_checksum());
+  const PairList& l = always.pair_list();
+  const Particles& p = always.particles;
+  std::size_t touching = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
+      const std::uint32_t j = l.partner[k];
+      if (norm(p.position[i] - p.position[j]) >= p.radius[i] + p.radius[j]) continue;
+      ++touching;
+      EXPECT_EQ(always.pair_force(k), on_demand.pair_force(k));
+      EXPECT_GT(norm(always.pair_force(k)), 0.0);
+    }
+  EXPECT_GT(touching, 50u);
+}
+
 TEST(World, CheckpointContinuesBitForBit) {
   const RunConfig cfg = tiny_config();
   World a = poured(cfg, 3000);

@@ -76,7 +76,17 @@ IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface
   }
   auto last_report = Clock::now();
   const auto every = static_cast<std::uint64_t>(cfg.run.output_every);
+  // Per-pair forces are kept only for the steps that end at a snapshot depth.
+  const auto ends_at_snapshot = [&](std::uint64_t s) {
+    if (!snapshot) return false;
+    const double before = st.depth0 + speed * dt * static_cast<double>(s - 1);
+    const double after = st.depth0 + speed * dt * static_cast<double>(s);
+    for (double zs : cfg.output.snapshot_depths)
+      if (before < zs && after >= zs) return true;
+    return false;
+  };
   while (st.step < st.steps) {
+    world.record_pair_forces = ends_at_snapshot(st.step + 1);
     world.step();
     ++st.step;
     const ForceSample cur = sample(st.step);
@@ -108,6 +118,7 @@ IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface
                 elapsed > 0 ? world.particles.size() * done_here / elapsed : 0.0, elapsed});
     }
   }
+  world.record_pair_forces = true;
   res.work = st.work;
   res.work_above_surface = st.work_above_surface;
   res.peak_force = st.peak_force;

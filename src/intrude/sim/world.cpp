@@ -45,18 +45,6 @@ void half_kick(Particles& p, double half_dt) {
   }
 }
 
-// x += dt v; returns the largest squared displacement since the last rebuild.
-double drift(Particles& p, const std::vector<Vec3>& at_build, double dt) {
-  const std::size_t n = p.size();
-  double max2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max2) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
-    p.position[i] += dt * p.velocity[i];
-    max2 = std::max(max2, norm2(p.position[i] - at_build[i]));
-  }
-  return max2;
-}
-
 }  // namespace
 
 void World::setup() {
@@ -79,8 +67,7 @@ void World::step() {
   if (!ready_) setup();
   const double dt = settings.timestep;
   auto t0 = Clock::now();
-  half_kick(particles, 0.5 * dt);
-  max_displacement2_ = drift(particles, position_at_build_, dt);
+  max_displacement2_ = kick_drift_pack(0.5 * dt, dt);
   double max_body_move = 0.0;
   for (Body& b : bodies) {
     if (b.velocity == Vec3{}) continue;
@@ -103,8 +90,45 @@ void World::step() {
   times_.integrate += seconds_since(t0);
 }
 
+// What the kernel reads of partner j, packed into one 32-byte and one 64-byte record per grain:
+// j is read once or twice per contact, and the records cost one or two cache lines where the
+// separate arrays cost six.
+void World::pack(std::size_t i) {
+  const Vec3& x = particles.position[i];
+  GrainShape& gs = shape_[i];
+  gs.x = x.x, gs.y = x.y, gs.z = x.z, gs.r = particles.radius[i];
+  GrainMotion& gm = motion_[i];
+  gm.velocity = particles.velocity[i], gm.angular_velocity = particles.angular_velocity[i];
+  gm.mass = particles.mass[i], gm.material = particles.material[i];
+}
+
+// The first half kick and the drift in one pass, which also packs the partner records for the
+// coming force pass (the same operations as separate passes: identical results, less traffic).
+// Returns the largest squared displacement since the last rebuild.
+double World::kick_drift_pack(double half_dt, double dt) {
+  Particles& p = particles;
+  const std::size_t n = p.size();
+  if (shape_.size() != n) {
+    shape_.resize(n);
+    motion_.resize(n);
+  }
+  const std::vector<Vec3>& at_build = position_at_build_;
+  double max2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max2) if (n >= kParallelMin)
+  for (std::size_t i = 0; i < n; ++i) {
+    p.velocity[i] += (half_dt * p.inv_mass[i]) * p.force[i];
+    p.angular_velocity[i] += (half_dt * p.inv_inertia[i]) * p.torque[i];
+    p.position[i] += dt * p.velocity[i];
+    max2 = std::max(max2, norm2(p.position[i] - at_build[i]));
+    pack(i);
+  }
+  packed_ = true;
+  return max2;
+}
+
 void World::rebuild() {
   const auto t0 = Clock::now();
+  packed_ = false;  // slots may be permuted
   double rmax = 0.0;
   for (double r : particles.radius) rmax = std::max(rmax, r);
   const double cell = 2.0 * rmax + settings.skin;
@@ -200,6 +224,7 @@ void World::compute_forces(double spring_dt) {
   if (batches_.size() < static_cast<std::size_t>(max_threads)) batches_.resize(max_threads);
   auto& force = particles.force;
   auto& torque = particles.torque;
+  const bool record = record_pair_forces;
   const auto flush = [&](HertzBatch& b, std::size_t block_end) {
     hertz_history_batch(b, dt);
     for (std::size_t q = 0; q < b.size; ++q) {
@@ -209,7 +234,7 @@ void World::compute_forces(double spring_dt) {
       force[i] += fi;
       torque[i] += Vec3{b.tix[q], b.tiy[q], b.tiz[q]};
       pairs_.spring[k] = {b.sx[q], b.sy[q], b.sz[q]};
-      contact_force_[k] = fi;
+      if (record) contact_force_[k] = fi;
       if (j < block_end) {
         force[j] -= fi;
         torque[j] += tj;
@@ -220,20 +245,16 @@ void World::compute_forces(double spring_dt) {
     }
     b.size = 0;
   };
-  // What the kernel reads of partner j, packed into one 32-byte and one 64-byte record per
-  // grain: j is read once or twice per contact, and the records cost one or two cache lines
-  // where the separate arrays cost six.
-  if (shape_.size() != n) {
-    shape_.resize(n);
-    motion_.resize(n);
-  }
+  // The partner records (normally written by the step's kick and drift).
+  if (!packed_) {
+    if (shape_.size() != n) {
+      shape_.resize(n);
+      motion_.resize(n);
+    }
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
-    GrainShape& gs = shape_[i];
-    gs.x = x[i].x, gs.y = x[i].y, gs.z = x[i].z, gs.r = rad[i];
-    GrainMotion& gm = motion_[i];
-    gm.velocity = v[i], gm.angular_velocity = w[i], gm.mass = mass[i], gm.material = mat[i];
+    for (std::size_t i = 0; i < n; ++i) pack(i);
   }
+  packed_ = false;  // consumed: anything may change the particles before the next step
 #pragma omp parallel if (n >= kParallelMin)
   {
     HertzBatch& batch = batches_[static_cast<std::size_t>(omp_get_thread_num())];
@@ -275,10 +296,10 @@ void World::compute_forces(double spring_dt) {
           // the scattered reverse entries cost a quarter of the stage).
           for (std::uint32_t q = 0; q < na; ++q) {
             const std::uint32_t k = apart[q];
+            if (record) contact_force_[k] = {};  // may be stale from passes that did not record
             if (!touched_[k]) continue;
             touched_[k] = 0;
             pairs_.spring[k] = {};
-            contact_force_[k] = {};
             if (pairs_.partner[k] >= b1) cross_force_[slot[k]] = cross_torque_j_[slot[k]] = {};
           }
           for (std::uint32_t q = 0; q < nt; ++q) {

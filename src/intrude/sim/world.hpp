@@ -39,6 +39,10 @@ class World {
   MaterialTable materials;
   std::vector<Body> bodies;
   WorldSettings settings;
+  // Keep the force on i of every touching pair at each force pass (pair_force). Off saves a
+  // store per contact when nothing will look at them; the intrusion turns it on for the steps
+  // that end at a snapshot depth.
+  bool record_pair_forces = true;
 
   // Builds lists and computes the initial forces; call once before stepping (and after any
   // change of particles or bodies made from outside).
@@ -57,7 +61,8 @@ class World {
   const PairList& pair_list() const { return pairs_; }
   const BoundaryList& boundary_list() const { return boundary_; }
   const StageTimes& stage_times() const { return times_; }
-  // Force on the first particle of pair k (list order) from the last force pass.
+  // Force on the first particle of pair k (list order) from the last force pass that recorded
+  // them (record_pair_forces); zero for pairs that were apart then.
   Vec3 pair_force(std::size_t k) const { return contact_force_[k]; }
   const std::vector<Vec3>& boundary_forces() const { return boundary_force_; }
 
@@ -76,6 +81,8 @@ class World {
   // spring_dt: time over which tangential springs advance (0 in the setup pass, as LIGGGHTS).
   void compute_forces(double spring_dt);
   void build_boundary_list(BoundaryList& out) const;
+  void pack(std::size_t i);
+  double kick_drift_pack(double half_dt, double dt);
 
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
@@ -105,6 +112,7 @@ class World {
   };
   std::vector<GrainShape> shape_;
   std::vector<GrainMotion> motion_;
+  bool packed_ = false;  // shape_ and motion_ hold the current state
   std::vector<HertzBatch> batches_;  // one contact batch per OpenMP thread (reused)
   StageTimes times_;
 };
