@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 #include "intrude/io/config.hpp"
 #include "intrude/scene/bed.hpp"
@@ -30,14 +31,19 @@ World poured(const RunConfig& cfg, int steps) {
   return w;
 }
 
-TEST(World, SameResultForOneAndTwoThreads) {
-  const RunConfig cfg = tiny_config();
+// The same pour on one and on two OpenMP threads.
+std::pair<World, World> poured_on_one_and_two_threads(const RunConfig& cfg, int steps) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(1);
-  World one = poured(cfg, 6000);
+  World one = poured(cfg, steps);
   omp_set_num_threads(2);
-  World two = poured(cfg, 6000);
+  World two = poured(cfg, steps);
   omp_set_num_threads(saved);
+  return {std::move(one), std::move(two)};
+}
+
+TEST(World, SameResultForOneAndTwoThreads) {
+  const auto [one, two] = poured_on_one_and_two_threads(tiny_config(), 6000);
   EXPECT_GT(one.rebuilds(), 5u);
   EXPECT_GT(one.pair_list().pairs(), 100u);
   EXPECT_EQ(one.state_checksum(), two.state_checksum());
@@ -51,13 +57,7 @@ RunConfig medium_config() {
 }
 
 TEST(World, SameResultForOneAndTwoThreadsOverSeveralBlocks) {
-  const RunConfig cfg = medium_config();
-  const int saved = omp_get_max_threads();
-  omp_set_num_threads(1);
-  World one = poured(cfg, 10000);
-  omp_set_num_threads(2);
-  World two = poured(cfg, 10000);
-  omp_set_num_threads(saved);
+  const auto [one, two] = poured_on_one_and_two_threads(medium_config(), 10000);
   ASSERT_GT(one.particles.size(), 2048u);  // at least four blocks of 512
   EXPECT_GT(one.rebuilds(), 2u);
   EXPECT_EQ(one.state_checksum(), two.state_checksum());

@@ -150,8 +150,10 @@ print "SETTLED_STEP ${{s}}"
 write_dump all custom bed.dump id x y z radius density modify format "%d %.17g %.17g %.17g %.17g %.17g"
 """
     if args.contacts:
-        deck += """compute cpl all pair/gran/local force_normal
-dump dcl all local 1 contacts.dump c_cpl[1] c_cpl[2] c_cpl[3]
+        # LIGGGHTS wants the compute defined before the first run; it is evaluated only when
+        # the dump asks for it, so it costs nothing during the settling.
+        deck = deck.replace("timestep ", "compute cpl all pair/gran/local force_normal\ntimestep ", 1)
+        deck += """dump dcl all local 1 contacts.dump c_cpl[1] c_cpl[2] c_cpl[3]
 run 1
 """
     (work / "in.pour").write_text(deck)
