@@ -6,7 +6,10 @@ function(intrude_test name label)
   target_link_libraries(${name} PRIVATE intrude_io GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE INTRUDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              INTRUDE_BINARY="$<TARGET_FILE:intrude>")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  # Passive OpenMP waits: ctest -j runs tests side by side, and spinning threads of one test
+  # would otherwise starve another that asked for two threads (100x slower, measured).
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60
+                       ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 endfunction()
 
 intrude_test(hertz_collision_test physics physics/hertz_collision_test.cpp)
