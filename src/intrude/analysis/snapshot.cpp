@@ -36,14 +36,9 @@ Snapshot capture_snapshot(const World& w, double depth, const std::string& label
   }
   for (const Body& b : w.bodies) s.body_names.push_back(b.name);
   // Particle pairs in contact: the per-pair forces of the last force pass.
-  const PairList& l = w.pair_list();
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
-      const std::uint32_t j = l.partner[k];
-      const Vec3 d = p.position[i] - p.position[j];
-      const double dist = norm(d);
-      const double overlap = p.radius[i] + p.radius[j] - dist;
-      if (overlap <= 0.0) continue;
+  for_each_overlap(w.pair_list(), p.position, p.radius,
+                   [&](std::size_t i, std::uint32_t j, std::uint32_t k, const Vec3& d, double dist,
+                       double overlap) {
       const Vec3 nrm = (1.0 / dist) * d;
       const Vec3 pk = w.pair_force(k);
       const double fn = dot(pk, nrm);
@@ -54,7 +49,7 @@ Snapshot capture_snapshot(const World& w, double depth, const std::string& label
       c.normal_force = std::fabs(fn);
       c.tangential_force = pk - fn * nrm;
       s.contacts.push_back(c);
-    }
+    });
   const BoundaryList& bl = w.boundary_list();
   const auto& bf = w.boundary_forces();
   for (std::size_t e = 0; e < bl.size(); ++e) {

@@ -25,6 +25,21 @@ struct PairList {
   long find(std::uint32_t i, std::uint32_t j) const;
 };
 
+// Calls fn(i, j, k, d, dist, overlap) for every pair k = (i, j) of the list whose spheres
+// overlap, in list order: d = x_i - x_j, dist = |d|, overlap = r_i + r_j - dist > 0.
+template <class Fn>
+void for_each_overlap(const PairList& list, const std::vector<Vec3>& position,
+                      const std::vector<double>& radius, Fn&& fn) {
+  for (std::size_t i = 0; i + 1 < list.offset.size(); ++i)
+    for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
+      const std::uint32_t j = list.partner[k];
+      const Vec3 d = position[i] - position[j];
+      const double dist = norm(d);
+      const double overlap = radius[i] + radius[j] - dist;
+      if (overlap > 0.0) fn(i, j, k, d, dist, overlap);
+    }
+}
+
 // Builds the list from a grid built over the same positions; cell size >= 2 r_max + skin.
 void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
                      const std::vector<double>& radius, double skin, PairList& out);

@@ -173,19 +173,15 @@ int compact_column(World& world, const RunConfig& cfg, double phi) {
     }
     std::fill(shift.begin(), shift.end(), Vec3{});
     double worst = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
-        const std::uint32_t j = list.partner[k];
-        const Vec3 dx = p.position[i] - p.position[j];
-        const double dist = norm(dx);
-        const double overlap = p.radius[i] + p.radius[j] - dist;
-        if (overlap <= 0.0) continue;
-        worst = std::max(worst, overlap);
-        // Half the overlap each, and a little more so that touching pairs come apart.
-        const Vec3 push = ((0.5 * overlap + 0.25 * tolerance) / dist) * dx;
-        shift[i] += push;
-        shift[j] -= push;
-      }
+    for_each_overlap(list, p.position, p.radius,
+                     [&](std::size_t i, std::uint32_t j, std::uint32_t, const Vec3& dx,
+                         double dist, double overlap) {
+                       worst = std::max(worst, overlap);
+                       // Half the overlap each, and a little more so that touching pairs part.
+                       const Vec3 push = ((0.5 * overlap + 0.25 * tolerance) / dist) * dx;
+                       shift[i] += push;
+                       shift[j] -= push;
+                     });
     for (std::size_t i = 0; i < n; ++i) {
       const double r = p.radius[i];
       const Vec3 x = p.position[i] + shift[i];
