@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -194,9 +195,16 @@ std::string bed_csv(const World& w) {
 std::vector<RodGeometry> rod_geometry(const World& w, const RunConfig& cfg) {
   std::vector<RodGeometry> rods;
   for (const Body& b : w.bodies)
-    if (b.name.rfind("rod", 0) == 0)
-      rods.push_back({cfg.intruders.shape == IntruderShape::kSquare, b.reference,
-                      cfg.intruders.width, cfg.intruders.length});
+    if (b.name.rfind("rod", 0) == 0) {
+      // Zeroed first: the record is written as raw bytes, padding after the bool included.
+      RodGeometry g;
+      std::memset(static_cast<void*>(&g), 0, sizeof g);
+      g.square = cfg.intruders.shape == IntruderShape::kSquare;
+      g.center = b.reference;
+      g.width = cfg.intruders.width;
+      g.length = cfg.intruders.length;
+      rods.push_back(g);
+    }
   return rods;
 }
 
