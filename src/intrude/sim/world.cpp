@@ -160,9 +160,17 @@ void World::rebuild() {
 
   position_at_build_ = particles.position;
   for (Body& b : bodies) b.moved_since_build = 0.0;
-  contact_force_.assign(pairs_.pairs(), Vec3{});
-  cross_force_.assign(pairs_.pairs(), Vec3{});
-  cross_torque_j_.assign(pairs_.pairs(), Vec3{});
+  // Not cleared: with every pair marked as touched, the next pass writes or clears the entry of
+  // every pair that pass 2 reads, and a recording pass writes or clears every per-pair force.
+  // Grown with 25 % slack: reallocating them at every rebuild (fresh pages from the system)
+  // was about half of the rebuild time from 0.4 M grains on.
+  const auto size_to = [](std::vector<Vec3>& a, std::size_t size) {
+    if (size > a.capacity()) a.reserve(size + size / 4);
+    a.resize(size);
+  };
+  size_to(contact_force_, pairs_.pairs());
+  size_to(cross_force_, pairs_.pairs());
+  size_to(cross_torque_j_, pairs_.pairs());
   touched_.assign(pairs_.pairs(), 1);  // the first pass clears the springs of pairs now apart
   boundary_force_.assign(boundary_.size(), Vec3{});
   boundary_torque_.assign(boundary_.size(), Vec3{});
