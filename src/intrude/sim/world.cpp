@@ -102,16 +102,18 @@ void World::pack(std::size_t i) {
   gm.mass = particles.mass[i], gm.material = particles.material[i];
 }
 
+void World::size_records() {
+  shape_.resize(particles.size());
+  motion_.resize(particles.size());
+}
+
 // The first half kick and the drift in one pass, which also packs the partner records for the
 // coming force pass (the same operations as separate passes: identical results, less traffic).
 // Returns the largest squared displacement since the last rebuild.
 double World::kick_drift_pack(double half_dt, double dt) {
   Particles& p = particles;
   const std::size_t n = p.size();
-  if (shape_.size() != n) {
-    shape_.resize(n);
-    motion_.resize(n);
-  }
+  size_records();
   const std::vector<Vec3>& at_build = position_at_build_;
   double max2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max2) if (n >= kParallelMin)
@@ -255,10 +257,7 @@ void World::compute_forces(double spring_dt) {
   };
   // The partner records (normally written by the step's kick and drift).
   if (!packed_) {
-    if (shape_.size() != n) {
-      shape_.resize(n);
-      motion_.resize(n);
-    }
+    size_records();
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) pack(i);
   }

@@ -81,6 +81,7 @@ class World {
   // spring_dt: time over which tangential springs advance (0 in the setup pass, as LIGGGHTS).
   void compute_forces(double spring_dt);
   void build_boundary_list(BoundaryList& out) const;
+  void size_records();  // shape_ and motion_ sized to the particles
   void pack(std::size_t i);
   double kick_drift_pack(double half_dt, double dt);
 
