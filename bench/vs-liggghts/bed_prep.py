@@ -184,8 +184,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     args.out = args.out.resolve()
     args.out.mkdir(parents=True, exist_ok=True)
-    if subprocess.run(["which", "liggghts"], capture_output=True).returncode != 0:
-        run(["sudo" if os.geteuid() != 0 else "env", "apt-get", "install", "-y", "liggghts"])
+    lig.ensure_packages()
 
     rows = {}
     variants = [("intrude, compacted column", args.compact)] + ([("intrude, plain column", 0.0)] if args.plain else [])

@@ -80,16 +80,7 @@ def sh(cmd, **kw):
 
 
 def ensure_packages():
-    missing = [pkg for exe, pkg in (("liggghts", "liggghts"), ("mpirun", "openmpi-bin"))
-               if shutil.which(exe) is None]
-    if not missing:
-        return
-    print(f"installing {' '.join(missing)} with apt-get", flush=True)
-    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
-    cmd = ["apt-get", "install", "-y", "--no-install-recommends"] + missing
-    if subprocess.run(cmd, env=env).returncode != 0:
-        subprocess.run(["apt-get", "update"], env=env, check=True)
-        subprocess.run(cmd, env=env, check=True)
+    lig.ensure_packages()
 
 
 def cpu_model():

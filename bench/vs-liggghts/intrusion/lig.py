@@ -94,6 +94,21 @@ communicate     single vel yes
 hard_particles  yes
 """
 
+def ensure_packages():
+    """Installs liggghts and mpirun (openmpi-bin) from Debian if they are missing."""
+    missing = [pkg for exe, pkg in (("liggghts", "liggghts"), ("mpirun", "openmpi-bin"))
+               if shutil.which(exe) is None]
+    if not missing:
+        return
+    print(f"installing {' '.join(missing)} with apt-get", flush=True)
+    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+    sudo = [] if os.geteuid() == 0 else ["sudo"]
+    cmd = sudo + ["apt-get", "install", "-y", "--no-install-recommends"] + missing
+    if subprocess.run(cmd, env=env).returncode != 0:
+        subprocess.run(sudo + ["apt-get", "update"], env=env, check=True)
+        subprocess.run(cmd, env=env, check=True)
+
+
 def liggghts_cmd(np_, exe="liggghts"):
     if np_ and np_ > 1:
         return ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(np_), exe]
