@@ -118,11 +118,14 @@ double World::kick_drift_pack(double half_dt, double dt) {
   double max2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max2) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
-    p.velocity[i] += (half_dt * p.inv_mass[i]) * p.force[i];
-    p.angular_velocity[i] += (half_dt * p.inv_inertia[i]) * p.torque[i];
-    p.position[i] += dt * p.velocity[i];
-    max2 = std::max(max2, norm2(p.position[i] - at_build[i]));
-    pack(i);
+    // Through locals: the stores to the particle arrays would otherwise force reloads.
+    const Vec3 vi = p.velocity[i] + (half_dt * p.inv_mass[i]) * p.force[i];
+    const Vec3 wi = p.angular_velocity[i] + (half_dt * p.inv_inertia[i]) * p.torque[i];
+    const Vec3 xi = p.position[i] + dt * vi;
+    p.velocity[i] = vi, p.angular_velocity[i] = wi, p.position[i] = xi;
+    max2 = std::max(max2, norm2(xi - at_build[i]));
+    shape_[i] = {xi.x, xi.y, xi.z, p.radius[i]};
+    motion_[i] = {vi, wi, p.mass[i], p.material[i]};
   }
   packed_ = true;
   return max2;
@@ -161,6 +164,8 @@ void World::rebuild() {
   boundary_ = std::move(fresh_boundary);
 
   position_at_build_ = particles.position;
+  single_material_ = std::all_of(particles.material.begin(), particles.material.end(),
+                                 [&](std::uint32_t m) { return m == particles.material.front(); });
   for (Body& b : bodies) b.moved_since_build = 0.0;
   // Not cleared: with every pair marked as touched, the next pass writes or clears the entry of
   // every pair that pass 2 reads, and a recording pass writes or clears every per-pair force.
@@ -235,14 +240,25 @@ void World::compute_forces(double spring_dt) {
   auto& force = particles.force;
   auto& torque = particles.torque;
   const bool record = record_pair_forces;
+  // One PairParams for every particle pair (a single particle material): the batch lanes hold
+  // it already and the gather skips the per-contact lookup.
+  const PairParams* uniform = single_material_ && n ? &materials.pair(mat[0], mat[0]) : nullptr;
   const auto flush = [&](HertzBatch& b, std::size_t block_end) {
     hertz_history_batch(b, dt);
+    // The contacts of one owner are consecutive: its sum is carried in registers (the same
+    // additions in the same order as adding to force[i] each time).
+    std::uint32_t owner = b.size ? b.owner[0] : 0;
+    Vec3 fo = b.size ? force[owner] : Vec3{}, to = b.size ? torque[owner] : Vec3{};
     for (std::size_t q = 0; q < b.size; ++q) {
       const std::uint32_t i = b.owner[q], k = b.pair[q], j = b.partner[q];
+      if (i != owner) {
+        force[owner] = fo, torque[owner] = to;
+        owner = i, fo = force[i], to = torque[i];
+      }
       const Vec3 fi{b.fx[q], b.fy[q], b.fz[q]};
       const Vec3 tj{b.tjx[q], b.tjy[q], b.tjz[q]};
-      force[i] += fi;
-      torque[i] += Vec3{b.tix[q], b.tiy[q], b.tiz[q]};
+      fo += fi;
+      to += Vec3{b.tix[q], b.tiy[q], b.tiz[q]};
       pairs_.spring[k] = {b.sx[q], b.sy[q], b.sz[q]};
       if (record) contact_force_[k] = fi;
       if (j < block_end) {
@@ -253,6 +269,7 @@ void World::compute_forces(double spring_dt) {
         cross_torque_j_[slot[k]] = tj;
       }
     }
+    if (b.size) force[owner] = fo, torque[owner] = to;
     b.size = 0;
   };
   // The partner records (normally written by the step's kick and drift).
@@ -266,7 +283,14 @@ void World::compute_forces(double spring_dt) {
   {
     HertzBatch& batch = batches_[static_cast<std::size_t>(omp_get_thread_num())];
     batch.size = 0;
-#pragma omp for schedule(static)
+    if (uniform)
+      for (std::size_t q = 0; q < HertzBatch::kCapacity; ++q) {
+        batch.youngs[q] = uniform->effective_youngs, batch.shear[q] = uniform->effective_shear;
+        batch.beta[q] = uniform->beta, batch.friction[q] = uniform->friction;
+      }
+    // Dynamic: a block's result does not depend on the thread that runs it, and on a shared
+    // machine one core is often slower than the other for a while.
+#pragma omp for schedule(dynamic, 1)
     for (std::size_t blk = 0; blk < nblocks; ++blk) {
       const std::size_t b0 = blk * block, b1 = std::min(n, b0 + block);
       for (std::size_t i = b0; i < b1; ++i) {
@@ -319,15 +343,17 @@ void World::compute_forces(double spring_dt) {
             const GrainMotion& mj = motion_[j];
             const Vec3 d = xi - Vec3{gj.x, gj.y, gj.z};
             const Vec3 rv = vi - mj.velocity;
-            const PairParams& pp = materials.pair(mat[i], mj.material);
             batch.dx[s] = d.x, batch.dy[s] = d.y, batch.dz[s] = d.z;
             batch.ri[s] = ri, batch.rj[s] = gj.r, batch.mi[s] = mi, batch.mj[s] = mj.mass;
             batch.rvx[s] = rv.x, batch.rvy[s] = rv.y, batch.rvz[s] = rv.z;
             batch.wix[s] = wi.x, batch.wiy[s] = wi.y, batch.wiz[s] = wi.z;
             batch.wjx[s] = mj.angular_velocity.x, batch.wjy[s] = mj.angular_velocity.y;
             batch.wjz[s] = mj.angular_velocity.z;
-            batch.youngs[s] = pp.effective_youngs, batch.shear[s] = pp.effective_shear;
-            batch.beta[s] = pp.beta, batch.friction[s] = pp.friction;
+            if (!uniform) {
+              const PairParams& pp = materials.pair(mat[i], mj.material);
+              batch.youngs[s] = pp.effective_youngs, batch.shear[s] = pp.effective_shear;
+              batch.beta[s] = pp.beta, batch.friction[s] = pp.friction;
+            }
             const Vec3& sp = pairs_.spring[k];
             batch.sx[s] = sp.x, batch.sy[s] = sp.y, batch.sz[s] = sp.z;
             batch.owner[s] = static_cast<std::uint32_t>(i);
@@ -583,6 +609,8 @@ void World::load(std::istream& in) {
     cross_torque_j_[pairs_.reverse_slot[k]] = by_pair[k];
   }
   touched_.assign(pairs_.pairs(), 1);
+  single_material_ = std::all_of(p.material.begin(), p.material.end(),
+                                 [&](std::uint32_t m) { return m == p.material.front(); });
   get_vec(in, boundary_force_);
   get_vec(in, boundary_torque_);
   get_vec(in, boundary_body_torque_);

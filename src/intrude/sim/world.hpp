@@ -82,7 +82,7 @@ class World {
   void compute_forces(double spring_dt);
   void build_boundary_list(BoundaryList& out) const;
   void size_records();  // shape_ and motion_ sized to the particles
-  void pack(std::size_t i);
+  void pack(std::size_t i);  // shape_[i] and motion_[i] from the particle arrays
   double kick_drift_pack(double half_dt, double dt);
 
   double time_ = 0.0;
@@ -114,6 +114,7 @@ class World {
   std::vector<GrainShape> shape_;
   std::vector<GrainMotion> motion_;
   bool packed_ = false;  // shape_ and motion_ hold the current state
+  bool single_material_ = false;  // all particles share one material (set at rebuild)
   std::vector<HertzBatch> batches_;  // one contact batch per OpenMP thread (reused)
   StageTimes times_;
 };
