@@ -32,6 +32,7 @@ class CellGrid {
   double inv_h_ = 1.0;
   int nx_ = 1, ny_ = 1, nz_ = 1;
   std::vector<std::uint32_t> cell_start_, cell_particles_, particle_cell_;
+  std::vector<std::uint32_t> fill_;  // working memory of build, kept between builds
 };
 
 }  // namespace intrude

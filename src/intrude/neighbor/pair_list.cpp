@@ -19,13 +19,13 @@ long PairList::find(std::uint32_t i, std::uint32_t j) const {
 
 namespace {
 
-void build_reverse(PairList& out) {
+void build_reverse(PairList& out, std::vector<std::uint32_t>& fill) {
   const std::size_t n = out.particles();
   out.reverse_offset.assign(n + 1, 0);
   for (std::uint32_t j : out.partner) ++out.reverse_offset[j + 1];
   for (std::size_t k = 0; k < n; ++k) out.reverse_offset[k + 1] += out.reverse_offset[k];
   out.reverse_pair.resize(out.partner.size());
-  std::vector<std::uint32_t> fill(out.reverse_offset.begin(), out.reverse_offset.end() - 1);
+  fill.assign(out.reverse_offset.begin(), out.reverse_offset.end() - 1);
   // Pairs are visited in ascending index order, so each particle's reverse entries ascend.
   for (std::size_t i = 0; i < n; ++i)
     for (std::uint32_t k = out.offset[i]; k < out.offset[i + 1]; ++k)
@@ -39,20 +39,31 @@ void fill_reverse_slots(PairList& list) {
   const std::size_t m = list.reverse_pair.size();
   if (m != list.partner.size()) throw std::runtime_error("pair list: reverse index of the wrong size");
   list.reverse_slot.resize(m);
+  bool in_range = true;
+#pragma omp parallel for schedule(static) reduction(&& : in_range) if (m >= 4096)
   for (std::size_t r = 0; r < m; ++r) {
-    if (list.reverse_pair[r] >= m) throw std::runtime_error("pair list: reverse index out of range");
-    list.reverse_slot[list.reverse_pair[r]] = static_cast<std::uint32_t>(r);
+    const std::uint32_t k = list.reverse_pair[r];
+    if (k >= m) {
+      in_range = false;
+      continue;
+    }
+    list.reverse_slot[k] = static_cast<std::uint32_t>(r);
   }
+  if (!in_range) throw std::runtime_error("pair list: reverse index out of range");
 }
 
 void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
-                     const std::vector<double>& radius, double skin, PairList& out) {
+                     const std::vector<double>& radius, double skin, PairList& out,
+                     PairListScratch& scratch) {
   const std::size_t n = position.size();
   const auto& start = grid.cell_start();
   const auto& cells = grid.cell_particles();
   const int nthreads = n >= 512 ? omp_get_max_threads() : 1;  // small scenes: no fork/join
-  std::vector<std::vector<std::uint32_t>> chunk_partner(nthreads);
-  std::vector<std::uint32_t> count(n + 1, 0);
+  auto& chunk_partner = scratch.chunk_partner;
+  if (chunk_partner.size() < static_cast<std::size_t>(nthreads)) chunk_partner.resize(nthreads);
+  for (auto& c : chunk_partner) c.clear();  // capacity kept; a smaller team leaves some empty
+  auto& count = scratch.count;
+  count.assign(n + 1, 0);
 
 #pragma omp parallel num_threads(nthreads)
   {
@@ -104,7 +115,7 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
     pos += c.size();
   }
   out.spring.assign(out.partner.size(), Vec3{});
-  build_reverse(out);
+  build_reverse(out, scratch.fill);
 }
 
 void build_pair_list_brute_force(const std::vector<Vec3>& position,
@@ -121,7 +132,8 @@ void build_pair_list_brute_force(const std::vector<Vec3>& position,
     out.offset[i + 1] = static_cast<std::uint32_t>(out.partner.size());
   }
   out.spring.assign(out.partner.size(), Vec3{});
-  build_reverse(out);
+  std::vector<std::uint32_t> fill;
+  build_reverse(out, fill);
 }
 
 void transfer_springs(const PairList& old, const std::vector<std::uint32_t>& old_of_new,

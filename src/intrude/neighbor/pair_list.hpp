@@ -40,9 +40,25 @@ void for_each_overlap(const PairList& list, const std::vector<Vec3>& position,
     }
 }
 
+// Working memory of build_pair_list, kept between builds: the threads' partner buffers then
+// need no fresh pages (page faults from two threads at once are serialised by the kernel;
+// measured, the neighbour stage on 2 threads went 0.34 -> 0.28 s per 300 steps at 107 k grains).
+struct PairListScratch {
+  std::vector<std::vector<std::uint32_t>> chunk_partner;  // per thread
+  std::vector<std::uint32_t> count, fill;
+};
+
 // Builds the list from a grid built over the same positions; cell size >= 2 r_max + skin.
+// Springs are zero. (World builds into a fresh list: reusing the buffers of an old one was
+// measured 30 % slower than fresh zero pages.)
 void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
-                     const std::vector<double>& radius, double skin, PairList& out);
+                     const std::vector<double>& radius, double skin, PairList& out,
+                     PairListScratch& scratch);
+inline void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
+                            const std::vector<double>& radius, double skin, PairList& out) {
+  PairListScratch scratch;
+  build_pair_list(grid, position, radius, skin, out, scratch);
+}
 
 // Recomputes reverse_slot from reverse_pair (after reading a list that does not store it).
 void fill_reverse_slots(PairList& list);

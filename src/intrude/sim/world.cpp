@@ -148,8 +148,11 @@ void World::rebuild() {
     grid_.build(particles.position, cell);
   }
 
+  // Into new vectors: measured, building into the buffers of the list before last (no
+  // allocation) made the rebuild 30 % slower than writing fresh zero pages from the system.
   PairList fresh;
-  build_pair_list(grid_, particles.position, particles.radius, settings.skin, fresh);
+  build_pair_list(grid_, particles.position, particles.radius, settings.skin, fresh,
+                  pair_scratch_);
   transfer_springs(pairs_, old_of_new, fresh);
   pairs_ = std::move(fresh);
 
@@ -190,7 +193,8 @@ void World::build_boundary_list(BoundaryList& out) const {
   const std::size_t n = particles.size();
   const std::size_t nb = bodies.size();
   // Per particle, the bodies within reach; particles ascend, so the list is sorted.
-  std::vector<std::uint32_t> flags(n * nb, 0);
+  std::vector<std::uint8_t>& flags = boundary_flags_;
+  flags.resize(n * nb);
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     const double reach = particles.radius[i] + settings.skin;
@@ -451,6 +455,8 @@ std::size_t World::memory_bytes() const {
                   bytes_of(p.id);
   b += bytes_of(pairs_.offset) + bytes_of(pairs_.partner) + bytes_of(pairs_.spring) +
        bytes_of(pairs_.reverse_offset) + bytes_of(pairs_.reverse_pair) + bytes_of(pairs_.reverse_slot);
+  for (const auto& c : pair_scratch_.chunk_partner) b += bytes_of(c);
+  b += bytes_of(pair_scratch_.count) + bytes_of(pair_scratch_.fill);
   b += bytes_of(boundary_.particle) + bytes_of(boundary_.body) + bytes_of(boundary_.spring);
   b += bytes_of(position_at_build_) + bytes_of(contact_force_) + bytes_of(cross_force_) + bytes_of(cross_torque_j_) +
        bytes_of(touched_) + bytes_of(boundary_force_) + bytes_of(boundary_torque_) +

@@ -93,7 +93,9 @@ class World {
 
   CellGrid grid_;
   PairList pairs_;
+  PairListScratch pair_scratch_;
   BoundaryList boundary_;
+  mutable std::vector<std::uint8_t> boundary_flags_;  // working memory of build_boundary_list
   std::vector<Vec3> position_at_build_;
   // Per pair k: the force on i of the last pass (zero when apart).
   std::vector<Vec3> contact_force_;
