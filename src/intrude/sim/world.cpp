@@ -292,9 +292,11 @@ void World::compute_forces(double spring_dt) {
         batch.youngs[q] = uniform->effective_youngs, batch.shear[q] = uniform->effective_shear;
         batch.beta[q] = uniform->beta, batch.friction[q] = uniform->friction;
       }
-    // Dynamic: a block's result does not depend on the thread that runs it, and on a shared
-    // machine one core is often slower than the other for a while.
-#pragma omp for schedule(dynamic, 1)
+    // Static, like the particle loops of the kicks and the drift: each thread then works on
+    // the same particles in every stage and finds them in its own cache. (Dynamic scheduling
+    // gives the same results but moved the blocks between the cores: on quick, 2 threads, the
+    // kicks and drift took 3.5x as long.)
+#pragma omp for schedule(static)
     for (std::size_t blk = 0; blk < nblocks; ++blk) {
       const std::size_t b0 = blk * block, b1 = std::min(n, b0 + block);
       for (std::size_t i = b0; i < b1; ++i) {
