@@ -36,15 +36,6 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-void half_kick(Particles& p, double half_dt) {
-  const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
-    p.velocity[i] += (half_dt * p.inv_mass[i]) * p.force[i];
-    p.angular_velocity[i] += (half_dt * p.inv_inertia[i]) * p.torque[i];
-  }
-}
-
 }  // namespace
 
 void World::setup() {
@@ -54,7 +45,7 @@ void World::setup() {
     settings.skin = particles.size() ? 0.25 * dmin : 1e-3;
   }
   rebuild();
-  compute_forces(0.0);
+  compute_forces(0.0, 0.0);
   ready_ = true;
 }
 
@@ -83,11 +74,7 @@ void World::step() {
 
   const double half_skin = 0.5 * settings.skin;
   if (max_displacement2_ > half_skin * half_skin || max_body_move > half_skin) rebuild();
-  compute_forces(dt);
-
-  t0 = Clock::now();
-  half_kick(particles, 0.5 * dt);
-  times_.integrate += seconds_since(t0);
+  compute_forces(dt, 0.5 * dt);  // ends with the second half kick
 }
 
 // What the kernel reads of partner j, packed into one 32-byte and one 64-byte record per grain:
@@ -165,6 +152,7 @@ void World::rebuild() {
     if (k >= 0) fresh_boundary.spring[e] = boundary_.spring[static_cast<std::size_t>(k)];
   }
   boundary_ = std::move(fresh_boundary);
+  index_boundary();
 
   position_at_build_ = particles.position;
   single_material_ = std::all_of(particles.material.begin(), particles.material.end(),
@@ -189,6 +177,13 @@ void World::rebuild() {
   times_.neighbor += seconds_since(t0);
 }
 
+void World::index_boundary() {
+  const std::size_t n = particles.size();
+  boundary_offset_.assign(n + 1, 0);
+  for (std::uint32_t p : boundary_.particle) ++boundary_offset_[p + 1];
+  for (std::size_t i = 0; i < n; ++i) boundary_offset_[i + 1] += boundary_offset_[i];
+}
+
 void World::build_boundary_list(BoundaryList& out) const {
   const std::size_t n = particles.size();
   const std::size_t nb = bodies.size();
@@ -211,7 +206,7 @@ void World::build_boundary_list(BoundaryList& out) const {
   out.spring.assign(out.particle.size(), Vec3{});
 }
 
-void World::compute_forces(double spring_dt) {
+void World::compute_forces(double spring_dt, double kick_half_dt) {
   auto t0 = Clock::now();
   const double dt = spring_dt;
   const std::size_t n = particles.size();
@@ -372,25 +367,9 @@ void World::compute_forces(double spring_dt) {
     }
   }
 
-  // Pass 2: what each particle receives from earlier blocks, in the fixed order of the reverse
-  // index. The reverse list of a particle ascends by pair, and the pairs of the earlier blocks
-  // come first: they are the entries below the first pair of the particle's own block.
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
-    const std::uint32_t own_block_pairs = pairs_.offset[(i / block) * block];
-    if (r0 == r1 || pairs_.reverse_pair[r0] >= own_block_pairs) continue;
-    Vec3 f = force[i];
-    Vec3 t = torque[i];
-    for (std::uint32_t r = r0; r < r1 && pairs_.reverse_pair[r] < own_block_pairs; ++r) {
-      f -= cross_force_[r];
-      t += cross_torque_j_[r];
-    }
-    force[i] = f;
-    torque[i] = t;
-  }
   times_.pair += seconds_since(t0);
 
+  // Wall and rod contacts, one per boundary candidate (they only read the particles).
   t0 = Clock::now();
   const std::size_t ne = boundary_.size();
 #pragma omp parallel for schedule(static) if (ne >= kParallelMin)
@@ -421,14 +400,48 @@ void World::compute_forces(double spring_dt) {
   }
   for (Body& b : bodies) b.force = b.torque = {};
   for (std::size_t e = 0; e < ne; ++e) {
-    const std::uint32_t p = boundary_.particle[e];
-    particles.force[p] += boundary_force_[e];
-    particles.torque[p] += boundary_torque_[e];
     Body& b = bodies[boundary_.body[e]];
     b.force -= boundary_force_[e];
     b.torque += boundary_body_torque_[e];
   }
   times_.boundary += seconds_since(t0);
+
+  // Final pass, per particle: what it receives from earlier blocks, in the fixed order of the
+  // reverse index (a particle's reverse list ascends by pair, and the pairs of earlier blocks
+  // are the entries below the first pair of its own block), then its wall and rod contacts in
+  // list order; then, in a step, the second half kick (one pass instead of three).
+  t0 = Clock::now();
+  const auto& inv_mass = particles.inv_mass;
+  const auto& inv_inertia = particles.inv_inertia;
+  auto& vel = particles.velocity;
+  auto& ang = particles.angular_velocity;
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
+    const std::uint32_t own_block_pairs = pairs_.offset[(i / block) * block];
+    const std::uint32_t e0 = boundary_offset_[i], e1 = boundary_offset_[i + 1];
+    const bool cross = r0 != r1 && pairs_.reverse_pair[r0] < own_block_pairs;
+    if (cross || e0 != e1) {
+      Vec3 f = force[i];
+      Vec3 t = torque[i];
+      if (cross)
+        for (std::uint32_t r = r0; r < r1 && pairs_.reverse_pair[r] < own_block_pairs; ++r) {
+          f -= cross_force_[r];
+          t += cross_torque_j_[r];
+        }
+      for (std::uint32_t e = e0; e < e1; ++e) {
+        f += boundary_force_[e];
+        t += boundary_torque_[e];
+      }
+      force[i] = f;
+      torque[i] = t;
+    }
+    if (kick_half_dt != 0.0) {
+      vel[i] += (kick_half_dt * inv_mass[i]) * force[i];
+      ang[i] += (kick_half_dt * inv_inertia[i]) * torque[i];
+    }
+  }
+  times_.integrate += seconds_since(t0);
 }
 
 double World::kinetic_energy() const {
@@ -459,7 +472,8 @@ std::size_t World::memory_bytes() const {
        bytes_of(pairs_.reverse_offset) + bytes_of(pairs_.reverse_pair) + bytes_of(pairs_.reverse_slot);
   for (const auto& c : pair_scratch_.chunk_partner) b += bytes_of(c);
   b += bytes_of(pair_scratch_.count) + bytes_of(pair_scratch_.fill);
-  b += bytes_of(boundary_.particle) + bytes_of(boundary_.body) + bytes_of(boundary_.spring);
+  b += bytes_of(boundary_.particle) + bytes_of(boundary_.body) + bytes_of(boundary_.spring) +
+       bytes_of(boundary_offset_);
   b += bytes_of(position_at_build_) + bytes_of(contact_force_) + bytes_of(cross_force_) + bytes_of(cross_torque_j_) +
        bytes_of(touched_) + bytes_of(boundary_force_) + bytes_of(boundary_torque_) +
        bytes_of(boundary_body_torque_);
@@ -619,6 +633,7 @@ void World::load(std::istream& in) {
   touched_.assign(pairs_.pairs(), 1);
   single_material_ = std::all_of(p.material.begin(), p.material.end(),
                                  [&](std::uint32_t m) { return m == p.material.front(); });
+  index_boundary();
   get_vec(in, boundary_force_);
   get_vec(in, boundary_torque_);
   get_vec(in, boundary_body_torque_);

@@ -28,9 +28,11 @@ struct WorldSettings {
 // Wall-clock seconds spent per stage, accumulated (the LIGGGHTS Pair/Neigh/Modify breakdown).
 struct StageTimes {
   double neighbor = 0.0;     // grid, lists, sorting, history transfer
-  double pair = 0.0;         // particle-particle contacts and their reduction
+  double pair = 0.0;         // particle-particle contacts (kernel, in-block reduction)
   double boundary = 0.0;     // wall and intruder contacts
-  double integrate = 0.0;    // kicks and drift
+  // Kicks and drift; includes the final per-particle pass that adds the cross-block and
+  // boundary shares before the second half kick.
+  double integrate = 0.0;
 };
 
 class World {
@@ -79,7 +81,9 @@ class World {
  private:
   void rebuild();
   // spring_dt: time over which tangential springs advance (0 in the setup pass, as LIGGGHTS).
-  void compute_forces(double spring_dt);
+  // kick_half_dt != 0: the pass ends with the step's second half kick (v += h F / m).
+  void compute_forces(double spring_dt, double kick_half_dt);
+  void index_boundary();  // boundary_offset_ from boundary_.particle
   void build_boundary_list(BoundaryList& out) const;
   void size_records();  // shape_ and motion_ sized to the particles
   void pack(std::size_t i);  // shape_[i] and motion_[i] from the particle arrays
@@ -96,6 +100,8 @@ class World {
   PairListScratch pair_scratch_;
   BoundaryList boundary_;
   mutable std::vector<std::uint8_t> boundary_flags_;  // working memory of build_boundary_list
+  // Particle i's entries in boundary_ are [boundary_offset_[i], boundary_offset_[i + 1]).
+  std::vector<std::uint32_t> boundary_offset_;
   std::vector<Vec3> position_at_build_;
   // Per pair k: the force on i of the last pass (zero when apart).
   std::vector<Vec3> contact_force_;
