@@ -38,9 +38,8 @@ void CellGrid::build(const std::vector<Vec3>& position, double cell_size, std::s
   for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_particles_.resize(n);
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-  std::vector<std::uint32_t>& fill = fill_;
   for (std::size_t i = 0; i < n; ++i)
-    cell_particles_[fill[particle_cell_[i]]++] = static_cast<std::uint32_t>(i);
+    cell_particles_[fill_[particle_cell_[i]]++] = static_cast<std::uint32_t>(i);
 }
 
 void CellGrid::cell_coords(const Vec3& x, int& cx, int& cy, int& cz) const {

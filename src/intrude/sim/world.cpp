@@ -105,14 +105,11 @@ double World::kick_drift_pack(double half_dt, double dt) {
   double max2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max2) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
-    // Through locals: the stores to the particle arrays would otherwise force reloads.
-    const Vec3 vi = p.velocity[i] + (half_dt * p.inv_mass[i]) * p.force[i];
-    const Vec3 wi = p.angular_velocity[i] + (half_dt * p.inv_inertia[i]) * p.torque[i];
-    const Vec3 xi = p.position[i] + dt * vi;
-    p.velocity[i] = vi, p.angular_velocity[i] = wi, p.position[i] = xi;
-    max2 = std::max(max2, norm2(xi - at_build[i]));
-    shape_[i] = {xi.x, xi.y, xi.z, p.radius[i]};
-    motion_[i] = {vi, wi, p.mass[i], p.material[i]};
+    p.velocity[i] += (half_dt * p.inv_mass[i]) * p.force[i];
+    p.angular_velocity[i] += (half_dt * p.inv_inertia[i]) * p.torque[i];
+    p.position[i] += dt * p.velocity[i];
+    max2 = std::max(max2, norm2(p.position[i] - at_build[i]));
+    pack(i);
   }
   packed_ = true;
   return max2;
@@ -152,11 +149,9 @@ void World::rebuild() {
     if (k >= 0) fresh_boundary.spring[e] = boundary_.spring[static_cast<std::size_t>(k)];
   }
   boundary_ = std::move(fresh_boundary);
-  index_boundary();
+  index_lists();
 
   position_at_build_ = particles.position;
-  single_material_ = std::all_of(particles.material.begin(), particles.material.end(),
-                                 [&](std::uint32_t m) { return m == particles.material.front(); });
   for (Body& b : bodies) b.moved_since_build = 0.0;
   // Not cleared: with every pair marked as touched, the next pass writes or clears the entry of
   // every pair that pass 2 reads, and a recording pass writes or clears every per-pair force.
@@ -177,11 +172,14 @@ void World::rebuild() {
   times_.neighbor += seconds_since(t0);
 }
 
-void World::index_boundary() {
+void World::index_lists() {
   const std::size_t n = particles.size();
   boundary_offset_.assign(n + 1, 0);
   for (std::uint32_t p : boundary_.particle) ++boundary_offset_[p + 1];
   for (std::size_t i = 0; i < n; ++i) boundary_offset_[i + 1] += boundary_offset_[i];
+  const auto& mat = particles.material;
+  single_material_ =
+      std::all_of(mat.begin(), mat.end(), [&](std::uint32_t m) { return m == mat.front(); });
 }
 
 void World::build_boundary_list(BoundaryList& out) const {
@@ -631,9 +629,7 @@ void World::load(std::istream& in) {
     cross_torque_j_[pairs_.reverse_slot[k]] = by_pair[k];
   }
   touched_.assign(pairs_.pairs(), 1);
-  single_material_ = std::all_of(p.material.begin(), p.material.end(),
-                                 [&](std::uint32_t m) { return m == p.material.front(); });
-  index_boundary();
+  index_lists();
   get_vec(in, boundary_force_);
   get_vec(in, boundary_torque_);
   get_vec(in, boundary_body_torque_);

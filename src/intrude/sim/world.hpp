@@ -83,10 +83,11 @@ class World {
   // spring_dt: time over which tangential springs advance (0 in the setup pass, as LIGGGHTS).
   // kick_half_dt != 0: the pass ends with the step's second half kick (v += h F / m).
   void compute_forces(double spring_dt, double kick_half_dt);
-  void index_boundary();  // boundary_offset_ from boundary_.particle
+  // What rebuilds and loads derive from the lists: boundary_offset_, single_material_.
+  void index_lists();
   void build_boundary_list(BoundaryList& out) const;
   void size_records();  // shape_ and motion_ sized to the particles
-  void pack(std::size_t i);  // shape_[i] and motion_[i] from the particle arrays
+  void pack(std::size_t i);
   double kick_drift_pack(double half_dt, double dt);
 
   double time_ = 0.0;
@@ -122,7 +123,7 @@ class World {
   std::vector<GrainShape> shape_;
   std::vector<GrainMotion> motion_;
   bool packed_ = false;  // shape_ and motion_ hold the current state
-  bool single_material_ = false;  // all particles share one material (set at rebuild)
+  bool single_material_ = false;  // all particles share one material (index_lists)
   std::vector<HertzBatch> batches_;  // one contact batch per OpenMP thread (reused)
   StageTimes times_;
 };
