@@ -134,17 +134,13 @@ TEST(World, PairForcesRecordedOnDemand) {
   on_demand.record_pair_forces = true;
   on_demand.run(1);
   EXPECT_EQ(always.state_checksum(), on_demand.state_checksum());
-  const PairList& l = always.pair_list();
-  const Particles& p = always.particles;
   std::size_t touching = 0;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
-      const std::uint32_t j = l.partner[k];
-      if (norm(p.position[i] - p.position[j]) >= p.radius[i] + p.radius[j]) continue;
-      ++touching;
-      EXPECT_EQ(always.pair_force(k), on_demand.pair_force(k));
-      EXPECT_GT(norm(always.pair_force(k)), 0.0);
-    }
+  for_each_overlap(always.pair_list(), always.particles.position, always.particles.radius,
+                   [&](std::size_t, std::uint32_t, std::uint32_t k, const Vec3&, double, double) {
+                     ++touching;
+                     EXPECT_EQ(always.pair_force(k), on_demand.pair_force(k));
+                     EXPECT_GT(norm(always.pair_force(k)), 0.0);
+                   });
   EXPECT_GT(touching, 50u);
 }
 
