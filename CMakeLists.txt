@@ -48,7 +48,7 @@ intrude_module(contact SOURCES src/intrude/contact/hertz_batch.cpp DEPS intrude_
 intrude_module(boundary SOURCES src/intrude/boundary/body.cpp DEPS intrude_core)
 intrude_module(sim SOURCES src/intrude/sim/world.cpp
                DEPS intrude_neighbor intrude_boundary intrude_contact)
-intrude_module(scene SOURCES src/intrude/scene/bed.cpp src/intrude/scene/intrusion.cpp
+intrude_module(scene SOURCES src/intrude/scene/bed.cpp src/intrude/scene/deposit.cpp src/intrude/scene/intrusion.cpp
                src/intrude/scene/measure.cpp
                DEPS intrude_sim)
 intrude_module(io SOURCES src/intrude/io/config.cpp src/intrude/io/scene_file.cpp

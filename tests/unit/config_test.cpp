@@ -70,6 +70,9 @@ TEST(Config, BedCacheKeyDependsOnlyOnBedParameters) {
   EXPECT_NE(bed_cache_key(a), bed_cache_key(compact));
   EXPECT_EQ(bed_cache_key(a), bed_cache_key(unset));
   EXPECT_FALSE(config_to_json(a)["bed"].contains("compact_packing_fraction"));
+  // So does depositing; "pour", the default, keeps the old keys.
+  EXPECT_NE(bed_cache_key(a), bed_cache_key(parse_run_config("", "t", {"bed.method=deposit"})));
+  EXPECT_EQ(bed_cache_key(a), bed_cache_key(parse_run_config("", "t", {"bed.method=pour"})));
 }
 
 // Each bad input must fail with a message naming the key and the offending value.
@@ -115,7 +118,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"[particles]\ndiameter_min = 0.001\n", "particles.diameter_max", "missing"},
         BadCase{"[bed]\npacking_fraction = 0.8\n", "bed.packing_fraction", "0.8"},
         BadCase{"[bed]\ncompact_packing_fraction = 0.62\n", "bed.compact_packing_fraction", "0.62"},
-        BadCase{"[bed]\ncompact_packing_fraction = 0.2\n", "bed.compact_packing_fraction", "0.2"}),
+        BadCase{"[bed]\ncompact_packing_fraction = 0.2\n", "bed.compact_packing_fraction", "0.2"},
+        BadCase{"[bed]\nmethod = \"drop\"\n", "bed.method", "drop"},
+        BadCase{"[bed]\nmethod = \"deposit\"\ncompact_packing_fraction = 0.5\n",
+                "bed.compact_packing_fraction", "0.5"},
+        BadCase{"[bed]\nmethod = \"deposit\"\npacking_fraction = 0.62\n", "bed.packing_fraction",
+                "0.62"}),
     [](const ::testing::TestParamInfo<BadCase>& param_info) {
       std::string name = param_info.param.key;
       for (char& c : name)

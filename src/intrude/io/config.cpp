@@ -161,6 +161,14 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
            "must be 0 (plain pour) or a target in [0.3, 0.66]");
   r.number("bed.pour_packing_fraction", bed.pour_packing_fraction,
            [](double v) { return v >= 0.3 && v <= 0.66; }, "must be in [0.3, 0.66]");
+  std::string method = "pour";
+  r.string("bed.method", method);
+  if (method == "pour")
+    bed.method = BedMethod::kPour;
+  else if (method == "deposit")
+    bed.method = BedMethod::kDeposit;
+  else
+    fail("bed.method", "\"" + method + "\"", "must be \"pour\" or \"deposit\"");
   std::int64_t count = static_cast<std::int64_t>(bed.particle_count);
   r.integer("bed.particle_count", count, 0, 100000000, "must be 0 (from the fill height) or 1..1e8");
   bed.particle_count = static_cast<std::uint64_t>(count);
@@ -171,6 +179,12 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
            [ins](double v) { return v == 0.0 || (v > ins && v <= 0.58); },
            fmt::format("must be 0 (fall from the insertion column) or in "
                        "(bed.insertion_packing_fraction = {}, 0.58]", ins).c_str());
+  if (bed.method == BedMethod::kDeposit && bed.compact_packing_fraction > 0.0)
+    fail("bed.compact_packing_fraction", fmt::format("{}", bed.compact_packing_fraction),
+         "must be 0 with bed.method = \"deposit\" (deposited grains start in place)");
+  if (bed.method == BedMethod::kDeposit && bed.packing_fraction > 0.0)
+    fail("bed.packing_fraction", fmt::format("{}", bed.packing_fraction),
+         "must be 0 with bed.method = \"deposit\" (densifying is a pour with reduced friction)");
   r.number("bed.settle_energy_ratio", bed.settle_energy_ratio, positive, kPositive);
   r.number("bed.settle_check_interval", bed.settle_check_interval, positive, kPositive);
   r.number("bed.max_settle_time", bed.max_settle_time, positive, kPositive);
@@ -282,6 +296,7 @@ nlohmann::json config_to_json(const RunConfig& c) {
   // the key existed stay the same.
   if (b.compact_packing_fraction > 0.0)
     j["bed"]["compact_packing_fraction"] = b.compact_packing_fraction;
+  if (b.method == BedMethod::kDeposit) j["bed"]["method"] = "deposit";
   j["output"] = {{"snapshots", c.output.snapshots}, {"snapshot_depths", c.output.snapshot_depths}};
   j["run"] = {{"timestep", c.run.timestep},
               {"threads", c.run.threads},

@@ -13,6 +13,7 @@
 
 #include "intrude/neighbor/cell_grid.hpp"
 #include "intrude/neighbor/pair_list.hpp"
+#include "intrude/scene/deposit.hpp"
 #include "intrude/scene/measure.hpp"
 
 namespace intrude {
@@ -261,20 +262,26 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
   if (resume) {
     state = *resume;  // the world was loaded from the checkpoint by the caller
   } else {
-    insert_particles(world, cfg, particle_count_for(cfg));
-    const double phi_c = cfg.bed.compact_packing_fraction;
-    if (phi_c > 0.0) compact_column(world, cfg, phi_c);
-    double ztop = 0.0;
-    for (const Vec3& x : world.particles.position) ztop = std::max(ztop, x.z);
-    // Grains need at least the free-fall time from the top of the column to land. From a
-    // compacted column they fall only the difference to the settled height.
-    double fall = ztop;
-    if (phi_c > 0.0) {
-      const double phi_end = cfg.bed.packing_fraction > 0.0 ? cfg.bed.packing_fraction
-                                                            : cfg.bed.pour_packing_fraction;
-      fall = std::max(ztop * (1.0 - phi_c / phi_end), 2.0 * cfg.particles.largest_diameter());
+    if (cfg.bed.method == BedMethod::kDeposit) {
+      // Every grain starts at rest where its weight is carried: nothing falls.
+      deposit_particles(world, cfg, particle_count_for(cfg));
+      state.fall_time = 0.0;
+    } else {
+      insert_particles(world, cfg, particle_count_for(cfg));
+      const double phi_c = cfg.bed.compact_packing_fraction;
+      if (phi_c > 0.0) compact_column(world, cfg, phi_c);
+      double ztop = 0.0;
+      for (const Vec3& x : world.particles.position) ztop = std::max(ztop, x.z);
+      // Grains need at least the free-fall time from the top of the column to land. From a
+      // compacted column they fall only the difference to the settled height.
+      double fall = ztop;
+      if (phi_c > 0.0) {
+        const double phi_end = cfg.bed.packing_fraction > 0.0 ? cfg.bed.packing_fraction
+                                                              : cfg.bed.pour_packing_fraction;
+        fall = std::max(ztop * (1.0 - phi_c / phi_end), 2.0 * cfg.particles.largest_diameter());
+      }
+      state.fall_time = std::sqrt(2.0 * fall / 9.81);
     }
-    state.fall_time = std::sqrt(2.0 * fall / 9.81);
     world.setup();
   }
   struct Phase {
@@ -288,6 +295,8 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
     // then restore the real friction and settle again.
     phases.push_back({"densify", 1.5 * state.fall_time, cfg.bed.densify_friction, cfg.bed.densify_friction});
     phases.push_back({"settle", 0.02, cfg.particles.friction, cfg.walls.friction});
+  } else if (cfg.bed.method == BedMethod::kDeposit) {
+    phases.push_back({"settle", 0.0, cfg.particles.friction, cfg.walls.friction});
   } else {
     phases.push_back({"pour", 1.5 * state.fall_time, cfg.particles.friction, cfg.walls.friction});
   }

@@ -54,8 +54,13 @@ struct IntruderSpec {
   SurfaceMaterialSpec material;
 };
 
+// How the grains get into the container: inserted at random in a loose column and poured, or
+// deposited one by one into stable positions (scene/deposit.hpp) and then settled.
+enum class BedMethod { kPour, kDeposit };
+
 struct BedSpec {
   std::uint64_t seed = 1;
+  BedMethod method = BedMethod::kPour;
   double packing_fraction = 0.0;        // target; 0 = plain pour with the particles' friction
   double pour_packing_fraction = 0.60;  // expected for a plain pour: sets the particle count
   std::uint64_t particle_count = 0;     // 0: from fill height and the packing fraction above
