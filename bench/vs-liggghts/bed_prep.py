@@ -3,17 +3,20 @@
 and whether the beds are equivalent (packing fraction away from the walls, distribution of
 normal contact forces at rest). Writes bench/results/DATE-bed-prep[-TAG].md.
 
-  /usr/bin/python3 bench/vs-liggghts/bed_prep.py [--case large] [--compact 0.55] [--cores 2]
-        [--plain] [--out /tmp/intrude-bed-prep] [--intrude build/apps/intrude/intrude] [--tag T]
+  /usr/bin/python3 bench/vs-liggghts/bed_prep.py [--case large] [--methods deposit,compact]
+        [--compact 0.55] [--cores 2] [--out /tmp/intrude-bed-prep]
+        [--intrude build/apps/intrude/intrude] [--tag T]
 
 Cases: "quick" (examples/quick.toml: 6 mm grains, 12 x 10 cm filled to 8 cm, ~5100 grains) and
 "large" (the paper's 25 x 25 cm container filled to 10 cm with 6 mm grains, ~33 k grains).
 
-- intrude: `intrude run` with bed.compact_packing_fraction = --compact (the inserted column is
-  compacted geometrically, without overlaps, before it is poured: grains fall ~1-2 cm instead of
-  ~10 cm); a very short intrusion follows (not timed). Time: summary.json bed.wall_time_s.
-  --plain also prepares the bed from the uncompacted insertion column (the default of the
-  reduced sweeps), for reference.
+- intrude, one bed per --methods entry, each followed by a very short intrusion (not timed);
+  time: summary.json bed.wall_time_s.
+  deposit: bed.method = deposit (sequential deposition into stable positions, compressed
+  geometrically under the bed's weight, then settled: nothing falls);
+  compact: bed.compact_packing_fraction = --compact (the inserted column is compacted
+  geometrically, without overlaps, before it is poured: grains fall ~1-2 cm instead of ~10 cm);
+  plain: the uncompacted insertion column (the default of the reduced sweeps), for reference.
 - LIGGGHTS: pour_liggghts.py --like the intrude run (same grains, box, materials, time step;
   loose jittered lattice at packing fraction 0.30 with small random velocities, the usual
   pour-and-settle deck) stopped by the same criterion: intrude stops when the mean kinetic
@@ -67,14 +70,20 @@ def cpu_model():
     return "unknown"
 
 
-def intrude_bed(args, case, out, compact):
+VARIANTS = {"deposit": "intrude, deposited", "compact": "intrude, compacted column",
+            "plain": "intrude, plain column"}
+
+
+def intrude_bed(args, case, out, variant):
     """Prepares a bed with intrude (fresh cache), returns the run directory."""
     sets = list(CASES[case]["sets"]) + [
         f"run.threads={args.cores}", "intruders.depth=0.002",
         f"bed.cache_dir={out / 'cache'}", f"bed.seed={args.seed}"]
-    if compact:
-        sets.append(f"bed.compact_packing_fraction={compact}")
-    run_dir = out / ("intrude-compact" if compact else "intrude-plain")
+    if variant == "compact":
+        sets.append(f"bed.compact_packing_fraction={args.compact}")
+    elif variant == "deposit":
+        sets.append("bed.method=deposit")
+    run_dir = out / f"intrude-{variant}"
     cache = out / "cache"
     if cache.exists():
         for f in cache.iterdir():
@@ -175,7 +184,9 @@ def main(argv=None):
     ap.add_argument("--compact", type=float, default=0.55, help="bed.compact_packing_fraction (0.55)")
     ap.add_argument("--cores", type=int, default=2, help="intrude threads and LIGGGHTS ranks (2)")
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--plain", action="store_true", help="also intrude from the uncompacted column")
+    ap.add_argument("--methods", default="deposit,compact",
+                    help="intrude's preparations, comma-separated: deposit (bed.method = deposit), "
+                         "compact (compacted column), plain (uncompacted column); default deposit,compact")
     ap.add_argument("--out", type=Path, default=Path("/tmp/intrude-bed-prep"))
     ap.add_argument("--intrude", default=str(REPO / "build" / "apps" / "intrude" / "intrude"))
     ap.add_argument("--results", type=Path, default=REPO / "bench" / "results")
@@ -187,9 +198,13 @@ def main(argv=None):
     lig.ensure_packages()
 
     rows = {}
-    variants = [("intrude, compacted column", args.compact)] + ([("intrude, plain column", 0.0)] if args.plain else [])
-    for name, compact in variants:
-        rd = intrude_bed(args, args.case, args.out, compact)
+    variants = [v.strip() for v in args.methods.split(",") if v.strip()]
+    for v in variants:
+        if v not in VARIANTS:
+            ap.error(f"--methods: {v!r} is not one of {', '.join(VARIANTS)}")
+    for variant in variants:
+        name = VARIANTS[variant]
+        rd = intrude_bed(args, args.case, args.out, variant)
         sm = json.loads((rd / "summary.json").read_text())
         bed = sm["bed"]
         x, y, z, r = read_bed_csv(rd / "bed.csv")

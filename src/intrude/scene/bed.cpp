@@ -243,6 +243,10 @@ void settle(World& world, const RunConfig& cfg, double min_time, double t0, cons
       progress({phase, frac, world.time(), 0.0,
                 elapsed > 0 ? world.particles.size() * done_here / elapsed : 0.0, elapsed, ratio});
     }
+    if (!std::isfinite(ratio))
+      throw std::runtime_error(std::string("bed preparation diverged in phase ") + phase +
+                               ": the kinetic energy is not finite at t = " + std::to_string(t) +
+                               " s (overlapping start or too large run.timestep)");
     if (t >= min_time && ratio < cfg.bed.settle_energy_ratio) break;
     if (t > cfg.bed.max_settle_time)
       throw std::runtime_error(

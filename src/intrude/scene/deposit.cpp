@@ -28,6 +28,8 @@ constexpr std::uint32_t kFloor = kPlane;
 constexpr std::uint32_t kNone = 0xFFFFFFFFu;
 constexpr int kMaxEvents = 200;
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
+// Settlement of the deposited packing under its weight over the affine (calibrated) estimate.
+constexpr double kNonAffineSettlement = 1.5;
 
 struct Support {
   std::uint32_t id = kNone;
@@ -406,6 +408,11 @@ double compress_under_weight(std::vector<Vec3>& pos, const std::vector<double>& 
     if (!(carried > 0.0)) break;
     a *= std::pow(weight_above / carried, 2.0 / 3.0);
   }
+  // The affine estimate is too stiff: real packings also relax non-affinely under load and sink
+  // further (effective-medium theory overestimates granular moduli, Makse et al., PRE 70, 061302,
+  // 2004). The factor was measured: the bed rings least and settles first with it (quick: 33 200
+  // steps with 1, 8400 with 1.4-1.6; large: 7200 with 1.5; docs/performance.md).
+  a *= kNonAffineSettlement;
   for (std::size_t i = 0; i < n; ++i) pos[i] = start[i] - Vec3{0.0, 0.0, a * shape(start[i].z)};
   return a;
 }

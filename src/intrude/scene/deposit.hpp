@@ -28,7 +28,8 @@ struct DepositStats {
 // weight: every height z becomes z - U(z), the settlement of a Hertzian column under hydrostatic
 // load, U(z) = A (3/5) [H^(5/3) - (H - z)^(5/3)] (strain ~ p^(2/3), p = rho_b g (H - z)), with A
 // calibrated so that the Hertz forces across horizontal planes at H/4, H/2, 3H/4 carry the weight
-// above them. The dynamics then starts near its static state instead of sinking as a whole.
+// above them, times 1.5 for the non-affine part of the settlement (measured). The dynamics then
+// starts near its static state instead of sinking and ringing as a whole.
 DepositStats deposit_particles(World& world, const RunConfig& cfg, std::uint64_t count,
                                bool compress = true);
 
