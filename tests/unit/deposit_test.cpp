@@ -190,8 +190,8 @@ TEST(Deposit, CompressedUnderWeightStartsNearRest) {
 // The whole preparation: deposited, compressed and settled by the same criterion as a pour,
 // in fewer steps, to a bed of the same packing fraction.
 TEST(Deposit, PreparedBedSettlesLikeAPour) {
-  const RunConfig deposit = box_config(10, 8);
-  const RunConfig pour = box_config(10, 8, {"bed.method=pour", "bed.compact_packing_fraction=0.55"});
+  const RunConfig deposit = box_config(14, 8);
+  const RunConfig pour = box_config(14, 8, {"bed.method=pour", "bed.compact_packing_fraction=0.55"});
   World a = make_container(deposit), b = make_container(pour);
   const BedStats da = prepare_bed(a, deposit, {});
   const BedStats db = prepare_bed(b, pour, {});
