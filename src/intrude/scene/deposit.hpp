@@ -21,7 +21,7 @@ struct DepositStats {
 };
 
 // Deposits `count` grains into the empty container of `world` (radii drawn as insert_particles
-// does, release points uniform in x in [r, Lx - r], y in [r, Ly - r]); deterministic in
+// does, release points uniform over the cross-section, clamped to [r, L - r]); deterministic in
 // bed.seed. Grains are added in deposition order, at rest and without spin.
 //
 // With `compress`, the packing is then compressed geometrically as it will be under its own
