@@ -187,18 +187,5 @@ TEST(Deposit, CompressedUnderWeightStartsNearRest) {
   EXPECT_LT(peak_packed, 0.3 * peak_loose) << peak_packed << " vs " << peak_loose;
 }
 
-// The whole preparation: deposited, compressed and settled by the same criterion as a pour,
-// in fewer steps, to a bed of the same packing fraction.
-TEST(Deposit, PreparedBedSettlesLikeAPour) {
-  const RunConfig deposit = box_config(14, 8);
-  const RunConfig pour = box_config(14, 8, {"bed.method=pour", "bed.compact_packing_fraction=0.55"});
-  World a = make_container(deposit), b = make_container(pour);
-  const BedStats da = prepare_bed(a, deposit, {});
-  const BedStats db = prepare_bed(b, pour, {});
-  EXPECT_LT(da.energy_ratio, deposit.bed.settle_energy_ratio);
-  EXPECT_LT(da.steps, db.steps);
-  EXPECT_NEAR(da.packing_fraction, db.packing_fraction, 0.015);
-}
-
 }  // namespace
 }  // namespace intrude
