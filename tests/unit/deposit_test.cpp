@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "intrude/io/config.hpp"
@@ -28,6 +29,10 @@ RunConfig box_config(double size_over_d, double fill_over_d,
                              "intruders.depth=" + std::to_string(0.5 * fill_over_d * d),
                              "intruders.gap_over_d=1", "bed.method=deposit", "bed.cache=false"};
   o.insert(o.end(), extra.begin(), extra.end());
+  // A size range replaces the single diameter.
+  if (std::any_of(extra.begin(), extra.end(),
+                  [](const std::string& e) { return e.starts_with("particles.diameter_min"); }))
+    o.erase(o.begin());
   return parse_run_config("", "deposit", o);
 }
 
@@ -60,20 +65,22 @@ bool carries_weight(const std::vector<Vec3>& normals) {
   return false;
 }
 
-TEST(Deposit, OverlapFreeInsideAndEveryGrainCarried) {
-  const RunConfig cfg = box_config(10, 8);
+// Overlap-free (brute force over all pairs), inside the container, every grain on the floor or
+// carried by the grains placed before it and the walls it touches.
+void expect_stable_packing(const RunConfig& cfg) {
   World w = make_container(cfg);
   const std::uint64_t count = particle_count_for(cfg);
   const DepositStats stats = deposit_particles(w, cfg, count, /*compress=*/false);
   const Particles& p = w.particles;
   ASSERT_EQ(p.size(), count);
   EXPECT_EQ(stats.unresolved, 0u);
-  const double d = cfg.particles.diameter, r = 0.5 * d, tol = 1e-9 * d;
+  const double d = cfg.particles.smallest_diameter(), tol = 1e-9 * d, touch = 1e-7 * d;
   const double lx = cfg.container.size_x, ly = cfg.container.size_y;
   double worst = 0.0;
   std::size_t on_floor = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const Vec3 x = p.position[i];
+    const double r = p.radius[i];
     EXPECT_GE(x.x, r - tol);
     EXPECT_LE(x.x, lx - r + tol);
     EXPECT_GE(x.y, r - tol);
@@ -84,23 +91,30 @@ TEST(Deposit, OverlapFreeInsideAndEveryGrainCarried) {
     std::vector<Vec3> normals;
     for (std::size_t j = 0; j < p.size(); ++j) {
       if (j == i) continue;
-      const double gap = norm(x - p.position[j]) - 2.0 * r;
+      const double dist = norm(x - p.position[j]);
+      const double gap = dist - (r + p.radius[j]);
       worst = std::max(worst, -gap);
-      if (j < i && gap < 1e-7 * d) normals.push_back((1.0 / norm(x - p.position[j])) * (x - p.position[j]));
+      if (j < i && gap < touch) normals.push_back((1.0 / dist) * (x - p.position[j]));
     }
-    if (x.z - r < 1e-7 * d) {
+    if (x.z - r < touch) {
       ++on_floor;
       continue;
     }
-    if (x.x - r < 1e-7 * d) normals.push_back({1, 0, 0});
-    if (lx - r - x.x < 1e-7 * d) normals.push_back({-1, 0, 0});
-    if (x.y - r < 1e-7 * d) normals.push_back({0, 1, 0});
-    if (ly - r - x.y < 1e-7 * d) normals.push_back({0, -1, 0});
+    if (x.x - r < touch) normals.push_back({1, 0, 0});
+    if (lx - r - x.x < touch) normals.push_back({-1, 0, 0});
+    if (x.y - r < touch) normals.push_back({0, 1, 0});
+    if (ly - r - x.y < touch) normals.push_back({0, -1, 0});
     EXPECT_TRUE(carries_weight(normals)) << "grain " << i << " at z = " << x.z / d
                                          << " d has " << normals.size() << " supports";
   }
-  EXPECT_LE(worst, 1e-9 * d);
+  EXPECT_LE(worst, tol);
   EXPECT_GT(on_floor, 20u);  // the first layer lies on the floor
+}
+
+TEST(Deposit, OverlapFreeInsideAndEveryGrainCarried) { expect_stable_packing(box_config(10, 8)); }
+
+TEST(Deposit, PolydisperseOverlapFreeAndCarried) {
+  expect_stable_packing(box_config(10, 8, {"particles.diameter_min=0.004", "particles.diameter_max=0.008"}));
 }
 
 TEST(Deposit, DeterministicInTheSeed) {
