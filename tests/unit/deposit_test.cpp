@@ -16,25 +16,12 @@
 #include "intrude/scene/deposit.hpp"
 #include "intrude/scene/measure.hpp"
 
+#include "../support/deposit_box.hpp"
+
 namespace intrude {
 namespace {
 
-RunConfig box_config(double size_over_d, double fill_over_d,
-                     const std::vector<std::string>& extra = {}) {
-  const double d = 0.006;
-  std::vector<std::string> o{"particles.diameter=0.006",
-                             "container.size=[" + std::to_string(size_over_d * d) + "," +
-                                 std::to_string(size_over_d * d) + "]",
-                             "container.fill_height=" + std::to_string(fill_over_d * d),
-                             "intruders.depth=" + std::to_string(0.5 * fill_over_d * d),
-                             "intruders.gap_over_d=1", "bed.method=deposit", "bed.cache=false"};
-  o.insert(o.end(), extra.begin(), extra.end());
-  // A size range replaces the single diameter.
-  if (std::any_of(extra.begin(), extra.end(),
-                  [](const std::string& e) { return e.starts_with("particles.diameter_min"); }))
-    o.erase(o.begin());
-  return parse_run_config("", "deposit", o);
-}
+using testing::deposit_box;
 
 // Is the weight (+z support force) a non-negative combination of the normals? Tries every
 // subset of one, two or three normals (a grain has a handful of touching supports).
@@ -111,14 +98,14 @@ void expect_stable_packing(const RunConfig& cfg) {
   EXPECT_GT(on_floor, 20u);  // the first layer lies on the floor
 }
 
-TEST(Deposit, OverlapFreeInsideAndEveryGrainCarried) { expect_stable_packing(box_config(10, 8)); }
+TEST(Deposit, OverlapFreeInsideAndEveryGrainCarried) { expect_stable_packing(deposit_box(10, 8)); }
 
 TEST(Deposit, PolydisperseOverlapFreeAndCarried) {
-  expect_stable_packing(box_config(10, 8, {"particles.diameter_min=0.004", "particles.diameter_max=0.008"}));
+  expect_stable_packing(deposit_box(10, 8, {"particles.diameter_min=0.004", "particles.diameter_max=0.008"}));
 }
 
 TEST(Deposit, DeterministicInTheSeed) {
-  const RunConfig cfg = box_config(10, 5);
+  const RunConfig cfg = deposit_box(10, 5);
   auto positions = [](const RunConfig& c) {
     World w = make_container(c);
     deposit_particles(w, c, particle_count_for(c), false);
@@ -126,13 +113,13 @@ TEST(Deposit, DeterministicInTheSeed) {
   };
   const auto a = positions(cfg);
   EXPECT_EQ(a, positions(cfg));
-  EXPECT_NE(a, positions(box_config(10, 5, {"bed.seed=2"})));
+  EXPECT_NE(a, positions(deposit_box(10, 5, {"bed.seed=2"})));
 }
 
 // Visscher & Bolsterli (1972) and Jullien & Meakin (1987): 0.58 in the bulk for monodisperse
 // spheres rolling by steepest descent.
 TEST(Deposit, BulkPackingFractionOfSequentialDeposition) {
-  const RunConfig cfg = box_config(24, 14);
+  const RunConfig cfg = deposit_box(24, 14);
   World w = make_container(cfg);
   deposit_particles(w, cfg, particle_count_for(cfg), false);
   const double d = cfg.particles.diameter;
@@ -159,7 +146,7 @@ double peak_energy_ratio(const RunConfig& cfg, bool compress, int checks) {
 // carry the weight above it. Dynamically: released under gravity, the compressed
 // packing moves far less than the uncompressed one, which sinks as a whole.
 TEST(Deposit, CompressedUnderWeightStartsNearRest) {
-  const RunConfig cfg = box_config(12, 12);
+  const RunConfig cfg = deposit_box(12, 12);
   World loose = make_container(cfg), packed = make_container(cfg);
   const std::uint64_t count = particle_count_for(cfg);
   deposit_particles(loose, cfg, count, false);
