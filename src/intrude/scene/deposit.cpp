@@ -77,7 +77,6 @@ class Depositor {
     rad_.reserve(count);
   }
 
-  const std::vector<Vec3>& positions() const { return pos_; }
   std::vector<Vec3>& positions() { return pos_; }
   const std::vector<double>& radii() const { return rad_; }
   DepositStats stats() const { return stats_; }
@@ -360,16 +359,17 @@ class Depositor {
 // heights become z - U(z), U(z) = A (3/5) [H^(5/3) - (H - z)^(5/3)]. The one constant A is
 // calibrated so that the Hertz forces of the compressed packing (Eq. A1, 4/3 Y* sqrt(R*)
 // delta^(3/2)) carry, across horizontal planes at H/4, H/2 and 3H/4, the weight above them.
-// Returns A.
+// Returns the largest settlement, m.
 double compress_under_weight(std::vector<Vec3>& pos, const std::vector<double>& rad,
                              const World& world, double density, double area) {
   const std::size_t n = pos.size();
   if (n == 0) return 0.0;
   constexpr double g = 9.81;
+  const auto ball = [](double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; };
   double top = 0.0, volume = 0.0, rmax = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     top = std::max(top, pos[i].z + rad[i]);
-    volume += 4.0 / 3.0 * std::numbers::pi * rad[i] * rad[i] * rad[i];
+    volume += ball(rad[i]);
     rmax = std::max(rmax, rad[i]);
   }
   const double bulk = density * volume / (area * top);
@@ -383,7 +383,7 @@ double compress_under_weight(std::vector<Vec3>& pos, const std::vector<double>& 
   double weight_above = 0.0;
   for (std::size_t i = 0; i < n; ++i)
     for (double zc : planes)
-      if (start[i].z > zc) weight_above += density * 4.0 / 3.0 * std::numbers::pi * rad[i] * rad[i] * rad[i] * g;
+      if (start[i].z > zc) weight_above += density * ball(rad[i]) * g;
   // First guess: a mean overlap from the mean contact force of an isotropic packing with six
   // contacts per grain at phi = 0.58, <f> = pi d^2 p / (phi Z), strain = delta / d.
   const double d = 2.0 * rmax;
@@ -413,8 +413,12 @@ double compress_under_weight(std::vector<Vec3>& pos, const std::vector<double>& 
   // 2004). The factor was measured: the bed rings least and settles first with it (quick: 33 200
   // steps with 1, 8400 with 1.4-1.6; large: 7200 with 1.5; docs/performance.md).
   a *= kNonAffineSettlement;
-  for (std::size_t i = 0; i < n; ++i) pos[i] = start[i] - Vec3{0.0, 0.0, a * shape(start[i].z)};
-  return a;
+  double settlement = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    pos[i] = start[i] - Vec3{0.0, 0.0, a * shape(start[i].z)};
+    settlement = std::max(settlement, a * shape(start[i].z));
+  }
+  return settlement;
 }
 
 }  // namespace
@@ -438,14 +442,12 @@ DepositStats deposit_particles(World& world, const RunConfig& cfg, std::uint64_t
     const double y = std::clamp(ly * uniform01(rng), r, ly - r);
     dep.deposit(x, y, r);
   }
-  const std::vector<Vec3> placed = compress ? dep.positions() : std::vector<Vec3>{};
-  if (compress) compress_under_weight(dep.positions(), dep.radii(), world, ps.density, lx * ly);
-  for (std::size_t k = 0; k < dep.positions().size(); ++k)
-    world.particles.add(dep.positions()[k], {}, {}, dep.radii()[k], ps.density, kParticleMaterial);
   DepositStats s = dep.stats();
+  if (compress)
+    s.settlement = compress_under_weight(dep.positions(), dep.radii(), world, ps.density, lx * ly);
   for (std::size_t k = 0; k < dep.positions().size(); ++k) {
+    world.particles.add(dep.positions()[k], {}, {}, dep.radii()[k], ps.density, kParticleMaterial);
     s.top = std::max(s.top, dep.positions()[k].z);
-    if (compress) s.settlement = std::max(s.settlement, placed[k].z - dep.positions()[k].z);
   }
   return s;
 }
