@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
+#include <utility>
 
 #include "intrude/io/toml_reader.hpp"
 #include "intrude/scene/bed.hpp"
@@ -29,6 +30,17 @@ const char* kPositive = "must be > 0";
 const char* kNonNegative = "must be >= 0";
 const char* kRestitution = "must be in (0, 1]";
 const char* kPoisson = "must be in (-1, 0.5)";
+
+// A key that is one of two words, the first the default.
+template <class E>
+E read_choice(Reader& r, const char* key, std::pair<const char*, E> first,
+              std::pair<const char*, E> second) {
+  std::string word = first.first;
+  r.string(key, word);
+  if (word == first.first) return first.second;
+  if (word == second.first) return second.second;
+  fail(key, "\"" + word + "\"", fmt::format("must be \"{}\" or \"{}\"", first.first, second.first));
+}
 
 void read_surface_material(Reader& r, const std::string& section, SurfaceMaterialSpec& m) {
   r.number(section + ".youngs_modulus", m.youngs_modulus, positive, kPositive);
@@ -113,14 +125,8 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   IntruderSpec& in = c.intruders;
   in.material = {p.youngs_modulus, p.poisson_ratio, p.restitution, p.friction};
   read_surface_material(r, "intruders", in.material);
-  std::string shape = "square";
-  r.string("intruders.shape", shape);
-  if (shape == "square")
-    in.shape = IntruderShape::kSquare;
-  else if (shape == "cylinder")
-    in.shape = IntruderShape::kCylinder;
-  else
-    fail("intruders.shape", "\"" + shape + "\"", "must be \"square\" or \"cylinder\"");
+  in.shape = read_choice(r, "intruders.shape", std::pair{"square", IntruderShape::kSquare},
+                         std::pair{"cylinder", IntruderShape::kCylinder});
   r.number("intruders.width", in.width, positive, kPositive);
   r.number("intruders.length", in.length, positive, kPositive);
   r.number("intruders.speed", in.speed, positive, kPositive);
@@ -161,14 +167,8 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
            "must be 0 (plain pour) or a target in [0.3, 0.66]");
   r.number("bed.pour_packing_fraction", bed.pour_packing_fraction,
            [](double v) { return v >= 0.3 && v <= 0.66; }, "must be in [0.3, 0.66]");
-  std::string method = "pour";
-  r.string("bed.method", method);
-  if (method == "pour")
-    bed.method = BedMethod::kPour;
-  else if (method == "deposit")
-    bed.method = BedMethod::kDeposit;
-  else
-    fail("bed.method", "\"" + method + "\"", "must be \"pour\" or \"deposit\"");
+  bed.method = read_choice(r, "bed.method", std::pair{"pour", BedMethod::kPour},
+                           std::pair{"deposit", BedMethod::kDeposit});
   std::int64_t count = static_cast<std::int64_t>(bed.particle_count);
   r.integer("bed.particle_count", count, 0, 100000000, "must be 0 (from the fill height) or 1..1e8");
   bed.particle_count = static_cast<std::uint64_t>(count);
