@@ -87,7 +87,7 @@ class World {
   void index_lists();
   void build_boundary_list(BoundaryList& out) const;
   void size_records();  // shape_ and motion_ sized to the particles
-  void pack(std::size_t i);
+  void pack(std::size_t i);  // shape_[i] and motion_[i] from the particle arrays
   double kick_drift_pack(double half_dt, double dt);
 
   double time_ = 0.0;
