@@ -79,12 +79,12 @@ std::uint64_t particle_count_for(const RunConfig& cfg) {
   return static_cast<std::uint64_t>(std::llround(phi * volume / cfg.particles.mean_volume()));
 }
 
-namespace {
-
-// Uniform double in [0, 1) from the top 53 bits: identical on every platform for one seed.
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
-}  // namespace
+double draw_radius(const ParticleSpec& ps, std::mt19937_64& rng) {
+  if (!ps.polydisperse()) return 0.5 * ps.diameter;
+  return 0.5 * (ps.diameter_min + (ps.diameter_max - ps.diameter_min) * uniform01(rng));
+}
 
 void insert_particles(World& world, const RunConfig& cfg, std::uint64_t count) {
   const ParticleSpec& ps = cfg.particles;
@@ -107,10 +107,7 @@ void insert_particles(World& world, const RunConfig& cfg, std::uint64_t count) {
   const int kAttempts = 200;
   while (placed.size() < count) {
     // The radius is drawn once per grain (retries must not bias the size distribution).
-    const double r = ps.polydisperse()
-                         ? 0.5 * (ps.diameter_min + (ps.diameter_max - ps.diameter_min) *
-                                                        uniform01(rng))
-                         : 0.5 * ps.diameter;
+    const double r = draw_radius(ps, rng);
     bool ok = false;
     Vec3 x;
     while (!ok) {

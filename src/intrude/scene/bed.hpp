@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <random>
 
 #include "intrude/scene/specs.hpp"
 #include "intrude/sim/world.hpp"
@@ -38,6 +39,13 @@ struct BedStats {
   std::size_t particles = 0;
   StageTimes stage_times;
 };
+
+// Uniform double in [0, 1) from the top 53 bits of the generator: identical on every platform
+// for one seed.
+double uniform01(std::mt19937_64& rng);
+
+// A grain radius: d / 2, or uniform in [d_min / 2, d_max / 2] for a size range (one draw).
+double draw_radius(const ParticleSpec& ps, std::mt19937_64& rng);
 
 // An empty container: materials, the five walls (floor and four sides) and world settings.
 World make_container(const RunConfig& cfg);

@@ -60,9 +60,6 @@ double first_touch(double s0, double p, double q, double end, double tol, bool l
   return t <= end ? t : -1.0;
 }
 
-// Uniform double in [0, 1) from the top 53 bits (as insert_particles).
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
 class Depositor {
  public:
   Depositor(const RunConfig& cfg, std::uint64_t count)
@@ -430,10 +427,7 @@ DepositStats deposit_particles(World& world, const RunConfig& cfg, std::uint64_t
   std::mt19937_64 rng(cfg.bed.seed);
   Depositor dep(cfg, count);
   for (std::uint64_t k = 0; k < count; ++k) {
-    const double r = ps.polydisperse()
-                         ? 0.5 * (ps.diameter_min +
-                                  (ps.diameter_max - ps.diameter_min) * uniform01(rng))
-                         : 0.5 * ps.diameter;
+    const double r = draw_radius(ps, rng);
     // Released uniformly over the whole cross-section, as grains rain into a container; a grain
     // released closer than r to a side wall starts touching it. (Releasing only over
     // [r, L - r] starves the strips along the walls: 30 % fewer grains in the first 1 cm of a
