@@ -25,8 +25,6 @@ using Clock = std::chrono::steady_clock;
 // Below this many items a loop runs on one thread: fork/join would cost more than the work
 // (single-collision scenes). Results do not depend on it: every loop is order-independent.
 constexpr std::size_t kParallelMin = 512;
-// How many particles ahead the contact loop prefetches the partners' records.
-constexpr std::size_t kPrefetchAhead = 4;
 
 // Particles per block of the contact loop: a function of n only, so that results do not depend
 // on the number of threads. Large blocks keep most pairs inside one block (a pair's partner is
@@ -177,6 +175,10 @@ void World::index_lists() {
   boundary_offset_.assign(n + 1, 0);
   for (std::uint32_t p : boundary_.particle) ++boundary_offset_[p + 1];
   for (std::size_t i = 0; i < n; ++i) boundary_offset_[i + 1] += boundary_offset_[i];
+  pair_owner_.resize(pairs_.pairs());
+  for (std::size_t i = 0; i < n; ++i)
+    std::fill(pair_owner_.begin() + pairs_.offset[i], pair_owner_.begin() + pairs_.offset[i + 1],
+              static_cast<std::uint32_t>(i));
   const auto& mat = particles.material;
   single_material_ =
       std::all_of(mat.begin(), mat.end(), [&](std::uint32_t m) { return m == mat.front(); });
@@ -296,69 +298,75 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
         force[i] = mass[i] * gravity;
         torque[i] = {};
       }
-      for (std::size_t i = b0; i < b1; ++i) {
-        // The partners of a particle a few slots ahead are fetched now: the records of j are
-        // close in memory but spread over more streams than the hardware prefetcher follows.
-        if (i + kPrefetchAhead < n)
-          for (std::uint32_t k = pairs_.offset[i + kPrefetchAhead];
-               k < pairs_.offset[i + kPrefetchAhead + 1]; ++k) {
-            __builtin_prefetch(&shape_[pairs_.partner[k]]);
-            __builtin_prefetch(&motion_[pairs_.partner[k]]);
+      // One flat loop over the block's pairs in list order (owners ascend), not a loop per
+      // particle: a particle has only a few candidates, and the exits of four short loops per
+      // particle were mispredicted branches. The owner's data come from the packed records.
+      const std::uint32_t* const owner = pair_owner_.data();
+      const std::uint32_t* const partner = pairs_.partner.data();
+      const GrainShape* const shape = shape_.data();
+      const GrainMotion* const motion = motion_.data();
+      const std::uint32_t k_begin = pairs_.offset[b0], k_end = pairs_.offset[b1];
+      constexpr std::uint32_t kChunk = 64;
+      std::uint32_t touching[kChunk], apart[kChunk];
+      for (std::uint32_t kb = k_begin; kb < k_end; kb += kChunk) {
+        const std::uint32_t ke = std::min(kb + kChunk, k_end);
+        std::uint32_t nt = 0, na = 0;
+        for (std::uint32_t k = kb; k < ke; ++k) {
+          // The partner records a chunk ahead are fetched now: close in memory but spread
+          // over more streams than the hardware prefetcher follows.
+          const std::uint32_t ahead = partner[std::min(k + kChunk, k_end - 1)];
+          __builtin_prefetch(&shape[ahead]);
+          __builtin_prefetch(&motion[ahead]);
+          const GrainShape& gi = shape[owner[k]];
+          const GrainShape& gj = shape[partner[k]];
+          const double rsum = gi.r + gj.r;
+          const bool touch =
+              norm2(Vec3{gi.x, gi.y, gi.z} - Vec3{gj.x, gj.y, gj.z}) < rsum * rsum;
+          touching[nt] = k;
+          apart[na] = k;
+          nt += touch;
+          na += !touch;
+        }
+        // A pair apart now and at the last pass has a zero spring and zero entries already:
+        // only pairs that have just separated are cleared (writing zeros over zeros into the
+        // scattered reverse entries cost a quarter of the stage).
+        for (std::uint32_t q = 0; q < na; ++q) {
+          const std::uint32_t k = apart[q];
+          if (record) contact_force_[k] = {};  // may be stale from passes that did not record
+          if (!touched_[k]) continue;
+          touched_[k] = 0;
+          pairs_.spring[k] = {};
+          if (partner[k] >= b1) cross_force_[slot[k]] = cross_torque_j_[slot[k]] = {};
+        }
+        for (std::uint32_t q = 0; q < nt; ++q) {
+          if (batch.size == HertzBatch::kCapacity) flush(batch, b1);
+          const std::uint32_t k = touching[q];
+          const std::uint32_t i = owner[k], j = partner[k];
+          touched_[k] = 1;
+          const std::size_t s = batch.size++;
+          const GrainShape& gi = shape[i];
+          const GrainMotion& mi = motion[i];
+          const GrainShape& gj = shape[j];
+          const GrainMotion& mj = motion[j];
+          const Vec3 d = Vec3{gi.x, gi.y, gi.z} - Vec3{gj.x, gj.y, gj.z};
+          const Vec3 rv = mi.velocity - mj.velocity;
+          batch.dx[s] = d.x, batch.dy[s] = d.y, batch.dz[s] = d.z;
+          batch.ri[s] = gi.r, batch.rj[s] = gj.r, batch.mi[s] = mi.mass, batch.mj[s] = mj.mass;
+          batch.rvx[s] = rv.x, batch.rvy[s] = rv.y, batch.rvz[s] = rv.z;
+          batch.wix[s] = mi.angular_velocity.x, batch.wiy[s] = mi.angular_velocity.y;
+          batch.wiz[s] = mi.angular_velocity.z;
+          batch.wjx[s] = mj.angular_velocity.x, batch.wjy[s] = mj.angular_velocity.y;
+          batch.wjz[s] = mj.angular_velocity.z;
+          if (!uniform) {
+            const PairParams& pp = materials.pair(mi.material, mj.material);
+            batch.youngs[s] = pp.effective_youngs, batch.shear[s] = pp.effective_shear;
+            batch.beta[s] = pp.beta, batch.friction[s] = pp.friction;
           }
-        constexpr std::uint32_t kChunk = 64;
-        std::uint32_t touching[kChunk], apart[kChunk];
-        const Vec3 xi = x[i], vi = v[i], wi = w[i];
-        const double ri = rad[i], mi = mass[i];
-        for (std::uint32_t kb = pairs_.offset[i]; kb < pairs_.offset[i + 1]; kb += kChunk) {
-          const std::uint32_t ke = std::min(kb + kChunk, pairs_.offset[i + 1]);
-          std::uint32_t nt = 0, na = 0;
-          for (std::uint32_t k = kb; k < ke; ++k) {
-            const GrainShape& gj = shape_[pairs_.partner[k]];
-            const double rsum = ri + gj.r;
-            const bool touch = norm2(xi - Vec3{gj.x, gj.y, gj.z}) < rsum * rsum;
-            touching[nt] = k;
-            apart[na] = k;
-            nt += touch;
-            na += !touch;
-          }
-          // A pair apart now and at the last pass has a zero spring and zero entries already:
-          // only pairs that have just separated are cleared (writing zeros over zeros into
-          // the scattered reverse entries cost a quarter of the stage).
-          for (std::uint32_t q = 0; q < na; ++q) {
-            const std::uint32_t k = apart[q];
-            if (record) contact_force_[k] = {};  // may be stale from passes that did not record
-            if (!touched_[k]) continue;
-            touched_[k] = 0;
-            pairs_.spring[k] = {};
-            if (pairs_.partner[k] >= b1) cross_force_[slot[k]] = cross_torque_j_[slot[k]] = {};
-          }
-          for (std::uint32_t q = 0; q < nt; ++q) {
-            if (batch.size == HertzBatch::kCapacity) flush(batch, b1);
-            const std::uint32_t k = touching[q];
-            const std::uint32_t j = pairs_.partner[k];
-            touched_[k] = 1;
-            const std::size_t s = batch.size++;
-            const GrainShape& gj = shape_[j];
-            const GrainMotion& mj = motion_[j];
-            const Vec3 d = xi - Vec3{gj.x, gj.y, gj.z};
-            const Vec3 rv = vi - mj.velocity;
-            batch.dx[s] = d.x, batch.dy[s] = d.y, batch.dz[s] = d.z;
-            batch.ri[s] = ri, batch.rj[s] = gj.r, batch.mi[s] = mi, batch.mj[s] = mj.mass;
-            batch.rvx[s] = rv.x, batch.rvy[s] = rv.y, batch.rvz[s] = rv.z;
-            batch.wix[s] = wi.x, batch.wiy[s] = wi.y, batch.wiz[s] = wi.z;
-            batch.wjx[s] = mj.angular_velocity.x, batch.wjy[s] = mj.angular_velocity.y;
-            batch.wjz[s] = mj.angular_velocity.z;
-            if (!uniform) {
-              const PairParams& pp = materials.pair(mat[i], mj.material);
-              batch.youngs[s] = pp.effective_youngs, batch.shear[s] = pp.effective_shear;
-              batch.beta[s] = pp.beta, batch.friction[s] = pp.friction;
-            }
-            const Vec3& sp = pairs_.spring[k];
-            batch.sx[s] = sp.x, batch.sy[s] = sp.y, batch.sz[s] = sp.z;
-            batch.owner[s] = static_cast<std::uint32_t>(i);
-            batch.pair[s] = k;
-            batch.partner[s] = j;
-          }
+          const Vec3& sp = pairs_.spring[k];
+          batch.sx[s] = sp.x, batch.sy[s] = sp.y, batch.sz[s] = sp.z;
+          batch.owner[s] = i;
+          batch.pair[s] = k;
+          batch.partner[s] = j;
         }
       }
       flush(batch, b1);
@@ -471,7 +479,7 @@ std::size_t World::memory_bytes() const {
   for (const auto& c : pair_scratch_.chunk_partner) b += bytes_of(c);
   b += bytes_of(pair_scratch_.count) + bytes_of(pair_scratch_.fill);
   b += bytes_of(boundary_.particle) + bytes_of(boundary_.body) + bytes_of(boundary_.spring) +
-       bytes_of(boundary_offset_);
+       bytes_of(boundary_offset_) + bytes_of(pair_owner_);
   b += bytes_of(position_at_build_) + bytes_of(contact_force_) + bytes_of(cross_force_) + bytes_of(cross_torque_j_) +
        bytes_of(touched_) + bytes_of(boundary_force_) + bytes_of(boundary_torque_) +
        bytes_of(boundary_body_torque_);

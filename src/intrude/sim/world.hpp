@@ -83,7 +83,8 @@ class World {
   // spring_dt: time over which tangential springs advance (0 in the setup pass, as LIGGGHTS).
   // kick_half_dt != 0: the pass ends with the step's second half kick (v += h F / m).
   void compute_forces(double spring_dt, double kick_half_dt);
-  // What rebuilds and loads derive from the lists: boundary_offset_, single_material_.
+  // What rebuilds and loads derive from the lists: boundary_offset_, pair_owner_,
+  // single_material_.
   void index_lists();
   void build_boundary_list(BoundaryList& out) const;
   void size_records();  // shape_ and motion_ sized to the particles
@@ -103,6 +104,7 @@ class World {
   mutable std::vector<std::uint8_t> boundary_flags_;  // working memory of build_boundary_list
   // Particle i's entries in boundary_ are [boundary_offset_[i], boundary_offset_[i + 1]).
   std::vector<std::uint32_t> boundary_offset_;
+  std::vector<std::uint32_t> pair_owner_;  // per pair k: its first particle i (index_lists)
   std::vector<Vec3> position_at_build_;
   // Per pair k: the force on i of the last pass (zero when apart).
   std::vector<Vec3> contact_force_;
