@@ -101,13 +101,21 @@ double World::kick_drift_pack(double half_dt, double dt) {
   size_records();
   const std::vector<Vec3>& at_build = position_at_build_;
   double max2 = 0.0;
+  // Over the blocks of the contact loop, so that each thread finds its particles in its cache.
+  const std::size_t block = particle_block(n);
+  const std::size_t nblocks = n ? (n + block - 1) / block : 0;
 #pragma omp parallel for schedule(static) reduction(max : max2) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
-    p.velocity[i] += (half_dt * p.inv_mass[i]) * p.force[i];
-    p.angular_velocity[i] += (half_dt * p.inv_inertia[i]) * p.torque[i];
-    p.position[i] += dt * p.velocity[i];
-    max2 = std::max(max2, norm2(p.position[i] - at_build[i]));
-    pack(i);
+  for (std::size_t blk = 0; blk < nblocks; ++blk) {
+    const std::size_t b1 = std::min(n, (blk + 1) * block);
+    for (std::size_t i = blk * block; i < b1; ++i) {
+      const Vec3 v = p.velocity[i] + (half_dt * p.inv_mass[i]) * p.force[i];
+      const Vec3 w = p.angular_velocity[i] + (half_dt * p.inv_inertia[i]) * p.torque[i];
+      const Vec3 x = p.position[i] + dt * v;
+      p.velocity[i] = v, p.angular_velocity[i] = w, p.position[i] = x;
+      max2 = std::max(max2, norm2(x - at_build[i]));
+      shape_[i] = {x.x, x.y, x.z, p.radius[i]};  // pack(i), from the registers
+      motion_[i] = {v, w, p.mass[i], p.material[i]};
+    }
   }
   packed_ = true;
   return max2;
@@ -421,31 +429,37 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
   const auto& inv_inertia = particles.inv_inertia;
   auto& vel = particles.velocity;
   auto& ang = particles.angular_velocity;
+  // Over the blocks of the contact loop (the same particles per thread as there), in two
+  // loops: the additions, then the kick, branch-free over the whole block.
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
-    const std::uint32_t own_block_pairs = pairs_.offset[(i / block) * block];
-    const std::uint32_t e0 = boundary_offset_[i], e1 = boundary_offset_[i + 1];
-    const bool cross = r0 != r1 && pairs_.reverse_pair[r0] < own_block_pairs;
-    if (cross || e0 != e1) {
-      Vec3 f = force[i];
-      Vec3 t = torque[i];
-      if (cross)
-        for (std::uint32_t r = r0; r < r1 && pairs_.reverse_pair[r] < own_block_pairs; ++r) {
-          f -= cross_force_[r];
-          t += cross_torque_j_[r];
+  for (std::size_t blk = 0; blk < nblocks; ++blk) {
+    const std::size_t b0 = blk * block, b1 = std::min(n, b0 + block);
+    const std::uint32_t own_block_pairs = pairs_.offset[b0];
+    for (std::size_t i = b0; i < b1; ++i) {
+      const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
+      const std::uint32_t e0 = boundary_offset_[i], e1 = boundary_offset_[i + 1];
+      const bool cross = r0 != r1 && pairs_.reverse_pair[r0] < own_block_pairs;
+      if (cross || e0 != e1) {
+        Vec3 f = force[i];
+        Vec3 t = torque[i];
+        if (cross)
+          for (std::uint32_t r = r0; r < r1 && pairs_.reverse_pair[r] < own_block_pairs; ++r) {
+            f -= cross_force_[r];
+            t += cross_torque_j_[r];
+          }
+        for (std::uint32_t e = e0; e < e1; ++e) {
+          f += boundary_force_[e];
+          t += boundary_torque_[e];
         }
-      for (std::uint32_t e = e0; e < e1; ++e) {
-        f += boundary_force_[e];
-        t += boundary_torque_[e];
+        force[i] = f;
+        torque[i] = t;
       }
-      force[i] = f;
-      torque[i] = t;
     }
-    if (kick_half_dt != 0.0) {
-      vel[i] += (kick_half_dt * inv_mass[i]) * force[i];
-      ang[i] += (kick_half_dt * inv_inertia[i]) * torque[i];
-    }
+    if (kick_half_dt != 0.0)
+      for (std::size_t i = b0; i < b1; ++i) {
+        vel[i] += (kick_half_dt * inv_mass[i]) * force[i];
+        ang[i] += (kick_half_dt * inv_inertia[i]) * torque[i];
+      }
   }
   times_.integrate += seconds_since(t0);
 }
