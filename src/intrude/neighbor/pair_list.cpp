@@ -73,9 +73,12 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
     const std::size_t hi = n * (t + 1) / nt;
     auto& mine = chunk_partner[t];
     mine.clear();
-    std::vector<std::uint32_t> local;
+    // Candidates are written unconditionally and kept by advancing the count: whether a grain
+    // in a neighbouring cell is a partner is close to random, and a branch per candidate
+    // (about 40 per grain) was mispredicted about every other time.
+    std::vector<std::uint32_t> local(256);
     for (std::size_t i = lo; i < hi; ++i) {
-      local.clear();
+      std::size_t m = 0;
       const Vec3 xi = position[i];
       const double ri = radius[i] + skin;
       int cx, cy, cz;
@@ -90,18 +93,20 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
             const int x = cx + dx;
             if (x < 0 || x >= grid.nx()) continue;
             const int c = grid.index(x, y, z);
-            for (std::uint32_t s = start[c]; s < start[c + 1]; ++s) {
+            const std::uint32_t s0 = start[c], s1 = start[c + 1];
+            if (local.size() < m + (s1 - s0)) local.resize(2 * (m + (s1 - s0)));
+            for (std::uint32_t s = s0; s < s1; ++s) {
               const std::uint32_t j = cells[s];
-              if (j <= i) continue;
               const double reach = ri + radius[j];
-              if (norm2(position[j] - xi) < reach * reach) local.push_back(j);
+              local[m] = j;
+              m += static_cast<std::size_t>((j > i) & (norm2(position[j] - xi) < reach * reach));
             }
           }
         }
       }
-      std::sort(local.begin(), local.end());
-      count[i + 1] = static_cast<std::uint32_t>(local.size());
-      mine.insert(mine.end(), local.begin(), local.end());
+      std::sort(local.begin(), local.begin() + static_cast<long>(m));
+      count[i + 1] = static_cast<std::uint32_t>(m);
+      mine.insert(mine.end(), local.begin(), local.begin() + static_cast<long>(m));
     }
   }
 
