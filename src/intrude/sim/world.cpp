@@ -77,14 +77,16 @@ void World::step() {
 
 // What the kernel reads of partner j, packed into one 32-byte and one 64-byte record per grain:
 // j is read once or twice per contact, and the records cost one or two cache lines where the
-// separate arrays cost six.
+// separate arrays cost six. The kick and drift pass the values they hold already (no re-read
+// of the arrays).
+[[gnu::always_inline]] inline void World::pack(std::size_t i, const Vec3& x, const Vec3& v,
+                                               const Vec3& w) {
+  shape_[i] = {x.x, x.y, x.z, particles.radius[i]};
+  motion_[i] = {v, w, particles.mass[i], particles.material[i]};
+}
+
 void World::pack(std::size_t i) {
-  const Vec3& x = particles.position[i];
-  GrainShape& gs = shape_[i];
-  gs.x = x.x, gs.y = x.y, gs.z = x.z, gs.r = particles.radius[i];
-  GrainMotion& gm = motion_[i];
-  gm.velocity = particles.velocity[i], gm.angular_velocity = particles.angular_velocity[i];
-  gm.mass = particles.mass[i], gm.material = particles.material[i];
+  pack(i, particles.position[i], particles.velocity[i], particles.angular_velocity[i]);
 }
 
 void World::size_records() {
@@ -113,8 +115,7 @@ double World::kick_drift_pack(double half_dt, double dt) {
       const Vec3 x = p.position[i] + dt * v;
       p.velocity[i] = v, p.angular_velocity[i] = w, p.position[i] = x;
       max2 = std::max(max2, norm2(x - at_build[i]));
-      shape_[i] = {x.x, x.y, x.z, p.radius[i]};  // pack(i), from the registers
-      motion_[i] = {v, w, p.mass[i], p.material[i]};
+      pack(i, x, v, w);
     }
   }
   packed_ = true;
