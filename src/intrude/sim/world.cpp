@@ -30,6 +30,7 @@ constexpr std::size_t kParallelMin = 512;
 // on the number of threads. Large blocks keep most pairs inside one block (a pair's partner is
 // up to about one layer of cells ahead); n/16 leaves enough blocks to share among threads.
 std::size_t particle_block(std::size_t n) { return std::clamp<std::size_t>(n / 16, 512, 16384); }
+std::size_t block_count(std::size_t n) { return n ? (n + particle_block(n) - 1) / particle_block(n) : 0; }
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -104,8 +105,7 @@ double World::kick_drift_pack(double half_dt, double dt) {
   const std::vector<Vec3>& at_build = position_at_build_;
   double max2 = 0.0;
   // Over the blocks of the contact loop, so that each thread finds its particles in its cache.
-  const std::size_t block = particle_block(n);
-  const std::size_t nblocks = n ? (n + block - 1) / block : 0;
+  const std::size_t block = particle_block(n), nblocks = block_count(n);
 #pragma omp parallel for schedule(static) reduction(max : max2) if (n >= kParallelMin)
   for (std::size_t blk = 0; blk < nblocks; ++blk) {
     const std::size_t b1 = std::min(n, (blk + 1) * block);
@@ -241,8 +241,7 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
   // computed in SIMD lanes, and scattered back in gathering order.
   const Vec3 gravity = settings.gravity;
   const auto& slot = pairs_.reverse_slot;
-  const std::size_t block = particle_block(n);
-  const std::size_t nblocks = n ? (n + block - 1) / block : 0;
+  const std::size_t block = particle_block(n), nblocks = block_count(n);
   const int max_threads = omp_get_max_threads();
   if (batches_.size() < static_cast<std::size_t>(max_threads)) batches_.resize(max_threads);
   auto& force = particles.force;

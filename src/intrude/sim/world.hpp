@@ -89,7 +89,7 @@ class World {
   void build_boundary_list(BoundaryList& out) const;
   void size_records();  // shape_ and motion_ sized to the particles
   void pack(std::size_t i);  // shape_[i] and motion_[i] from the particle arrays
-  void pack(std::size_t i, const Vec3& x, const Vec3& v, const Vec3& w);
+  void pack(std::size_t i, const Vec3& x, const Vec3& v, const Vec3& w);  // from held values
   double kick_drift_pack(double half_dt, double dt);
 
   double time_ = 0.0;
