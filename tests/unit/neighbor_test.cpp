@@ -18,6 +18,33 @@ std::set<std::pair<std::uint32_t, std::uint32_t>> pairs_of(const PairList& l) {
   return s;
 }
 
+// The tiled order is a permutation of all particles, goes column by column (each column of
+// tile x tile cells bottom to top), and is the plain cell order when one tile covers the grid.
+TEST(CellGrid, TiledOrderVisitsColumnsBottomUp) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 0.05);
+  std::vector<Vec3> x;
+  for (int i = 0; i < 3000; ++i) x.push_back({u(rng), 0.8 * u(rng), 0.4 * u(rng)});
+  CellGrid grid;
+  grid.build(x, 0.002);
+  ASSERT_GT(grid.nx(), 20);
+  const int tile = 4;
+  const std::vector<std::uint32_t> order = grid.tiled_order(tile);
+  ASSERT_EQ(order.size(), x.size());
+  EXPECT_EQ(std::set<std::uint32_t>(order.begin(), order.end()).size(), x.size());
+  long last_column = -1, last_z = -1;
+  for (std::uint32_t i : order) {
+    int cx, cy, cz;
+    grid.cell_coords(x[i], cx, cy, cz);
+    const long column = static_cast<long>(cy / tile) * ((grid.nx() + tile - 1) / tile) + cx / tile;
+    ASSERT_GE(column, last_column) << "columns are visited one after another";
+    if (column != last_column) last_z = -1;
+    ASSERT_GE(cz, last_z) << "each column from the bottom up";
+    last_column = column, last_z = cz;
+  }
+  EXPECT_EQ(grid.tiled_order(std::max(grid.nx(), grid.ny())), grid.cell_particles());
+}
+
 TEST(PairList, MatchesBruteForceForPolydisperseParticles) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0.0, 0.02), ur(0.0004, 0.0012);

@@ -42,6 +42,22 @@ void CellGrid::build(const std::vector<Vec3>& position, double cell_size, std::s
     cell_particles_[fill_[particle_cell_[i]]++] = static_cast<std::uint32_t>(i);
 }
 
+std::vector<std::uint32_t> CellGrid::tiled_order(int tile) const {
+  std::vector<std::uint32_t> order;
+  order.reserve(cell_particles_.size());
+  tile = std::max(tile, 1);
+  for (int ty = 0; ty < ny_; ty += tile)
+    for (int tx = 0; tx < nx_; tx += tile)
+      for (int cz = 0; cz < nz_; ++cz)
+        for (int cy = ty; cy < std::min(ny_, ty + tile); ++cy)
+          for (int cx = tx; cx < std::min(nx_, tx + tile); ++cx) {
+            const auto c = static_cast<std::size_t>(index(cx, cy, cz));
+            order.insert(order.end(), cell_particles_.begin() + cell_start_[c],
+                         cell_particles_.begin() + cell_start_[c + 1]);
+          }
+  return order;
+}
+
 void CellGrid::cell_coords(const Vec3& x, int& cx, int& cy, int& cz) const {
   cx = std::clamp(static_cast<int>((x.x - lo_.x) * inv_h_), 0, nx_ - 1);
   cy = std::clamp(static_cast<int>((x.y - lo_.y) * inv_h_), 0, ny_ - 1);

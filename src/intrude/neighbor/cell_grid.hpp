@@ -26,6 +26,12 @@ class CellGrid {
   const std::vector<std::uint32_t>& cell_start() const { return cell_start_; }
   const std::vector<std::uint32_t>& cell_particles() const { return cell_particles_; }
   const std::vector<std::uint32_t>& particle_cell() const { return particle_cell_; }
+  // The particles in tiled cell order: the x-y plane cut into columns of tile x tile cells,
+  // column after column (y, then x), each from the bottom up (z, then y, then x inside the
+  // column). Neighbours stay within about one layer of a column in memory, however large the
+  // cross-section (the plain cell order puts one layer of the whole container between a grain
+  // and the grains above it).
+  std::vector<std::uint32_t> tiled_order(int tile) const;
 
  private:
   Vec3 lo_;

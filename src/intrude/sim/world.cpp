@@ -25,6 +25,12 @@ using Clock = std::chrono::steady_clock;
 // Below this many items a loop runs on one thread: fork/join would cost more than the work
 // (single-collision scenes). Results do not depend on it: every loop is order-independent.
 constexpr std::size_t kParallelMin = 512;
+// The periodic spatial sort orders the particles in columns of kSortTile x kSortTile cells
+// (CellGrid::tiled_order). With the plain cell order a grain's partners one layer up are a whole
+// layer of the container ahead in memory, and that window outgrows the caches as the container
+// widens; measured (6 mm grains, 1 thread, medians of 3): 33 k grains 109 -> 104 ns per
+// particle-step, 133 k 129 -> 117, 530 k 127 -> 102; 8 and 16 cells gave about the same.
+constexpr int kSortTile = 16;
 
 // Particles per block of the contact loop: a function of n only, so that results do not depend
 // on the number of threads. Large blocks keep most pairs inside one block (a pair's partner is
@@ -134,7 +140,7 @@ void World::rebuild() {
   const bool sort_now = settings.sort_every_rebuilds > 0 &&
                         rebuilds_ % static_cast<std::uint64_t>(settings.sort_every_rebuilds) == 0;
   if (sort_now) {
-    old_of_new = grid_.cell_particles();  // slots in cell order: neighbours close in memory
+    old_of_new = grid_.tiled_order(kSortTile);  // neighbours close in memory
     particles.permute(old_of_new);
     grid_.build(particles.position, cell);
   }
