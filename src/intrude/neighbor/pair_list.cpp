@@ -113,6 +113,14 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
   out.offset.resize(n + 1);
   out.offset[0] = 0;
   for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] = out.offset[i] + count[i + 1];
+  // Slack, so that a list a few pairs longer than the last still fits the reused buffers.
+  const auto grow = [](auto& a, std::size_t size) {
+    if (size > a.capacity()) a.reserve(size + size / 4);
+  };
+  grow(out.partner, out.offset[n]);
+  grow(out.spring, out.offset[n]);
+  grow(out.reverse_pair, out.offset[n]);
+  grow(out.reverse_slot, out.offset[n]);
   out.partner.resize(out.offset[n]);
   std::size_t pos = 0;
   for (const auto& c : chunk_partner) {

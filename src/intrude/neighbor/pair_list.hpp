@@ -49,8 +49,8 @@ struct PairListScratch {
 };
 
 // Builds the list from a grid built over the same positions; cell size >= 2 r_max + skin.
-// Springs are zero. (World builds into a fresh list: reusing the buffers of an old one was
-// measured 30 % slower than fresh zero pages.)
+// Springs are zero. Every array of `out` is overwritten; their capacities are reused and grown
+// with 25 % slack (World passes in the list before last: fresh pages are slow, see rebuild).
 void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
                      const std::vector<double>& radius, double skin, PairList& out,
                      PairListScratch& scratch);

@@ -145,12 +145,18 @@ void World::rebuild() {
     grid_.build(particles.position, cell);
   }
 
-  // Into new vectors: measured, building into the buffers of the list before last (no
-  // allocation) made the rebuild 30 % slower than writing fresh zero pages from the system.
-  PairList fresh;
+  // Into the buffers of the list before last (kept with 25 % slack by build_pair_list): a fresh
+  // page costs 10-20 us on this VM, and glibc serves arrays above 32 MB with new pages every
+  // time. Measured at 959 k grains (2 threads): the zeroing of the springs alone took 0.3-0.6 s
+  // per rebuild in new vectors, 8-19 ms in reused ones; the neighbour stage went from 18 to
+  // 8 % of the time. (Session 4 measured reuse 30 % slower at 107 k grains, where glibc still
+  // recycles freed arrays; it was not slower there this time.) The spare doubles the list's
+  // memory between rebuilds, not its peak: old and new list coexist during every rebuild.
+  PairList fresh = std::move(spare_pairs_);
   build_pair_list(grid_, particles.position, particles.radius, settings.skin, fresh,
                   pair_scratch_);
   transfer_springs(pairs_, old_of_new, fresh);
+  spare_pairs_ = std::move(pairs_);
   pairs_ = std::move(fresh);
 
   BoundaryList fresh_boundary;
@@ -494,8 +500,9 @@ std::size_t World::memory_bytes() const {
                   bytes_of(p.force) + bytes_of(p.torque) + bytes_of(p.radius) + bytes_of(p.mass) +
                   bytes_of(p.inv_mass) + bytes_of(p.inv_inertia) + bytes_of(p.material) +
                   bytes_of(p.id);
-  b += bytes_of(pairs_.offset) + bytes_of(pairs_.partner) + bytes_of(pairs_.spring) +
-       bytes_of(pairs_.reverse_offset) + bytes_of(pairs_.reverse_pair) + bytes_of(pairs_.reverse_slot);
+  for (const PairList* l : {&pairs_, &spare_pairs_})
+    b += bytes_of(l->offset) + bytes_of(l->partner) + bytes_of(l->spring) +
+         bytes_of(l->reverse_offset) + bytes_of(l->reverse_pair) + bytes_of(l->reverse_slot);
   for (const auto& c : pair_scratch_.chunk_partner) b += bytes_of(c);
   b += bytes_of(pair_scratch_.count) + bytes_of(pair_scratch_.fill);
   b += bytes_of(boundary_.particle) + bytes_of(boundary_.body) + bytes_of(boundary_.spring) +

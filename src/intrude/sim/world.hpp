@@ -100,6 +100,7 @@ class World {
 
   CellGrid grid_;
   PairList pairs_;
+  PairList spare_pairs_;  // the list before last: its buffers are reused by the next build
   PairListScratch pair_scratch_;
   BoundaryList boundary_;
   mutable std::vector<std::uint8_t> boundary_flags_;  // working memory of build_boundary_list
