@@ -45,6 +45,35 @@ TEST(CellGrid, TiledOrderVisitsColumnsBottomUp) {
   EXPECT_EQ(grid.tiled_order(std::max(grid.nx(), grid.ny())), grid.cell_particles());
 }
 
+// World builds each list into the buffers of the list before last: whatever `out` held before
+// (more pairs, non-zero springs), the result equals a build into an empty list.
+TEST(PairList, BuildIntoUsedListEqualsFreshBuild) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 0.02);
+  std::vector<Vec3> dense, sparse;
+  for (int i = 0; i < 1200; ++i) dense.push_back({u(rng), u(rng), u(rng)});
+  for (int i = 0; i < 800; ++i) sparse.push_back({u(rng), u(rng), 2.0 * u(rng)});
+  const std::vector<double> rd(dense.size(), 0.001), rs(sparse.size(), 0.001);
+  const double skin = 0.0004;
+  CellGrid grid;
+  PairList used, fresh;
+  PairListScratch scratch;
+  grid.build(dense, 0.0024);
+  build_pair_list(grid, dense, rd, skin, used, scratch);
+  for (Vec3& s : used.spring) s = {1.0, 2.0, 3.0};
+  grid.build(sparse, 0.0024);
+  build_pair_list(grid, sparse, rs, skin, used, scratch);
+  build_pair_list(grid, sparse, rs, skin, fresh);
+  ASSERT_LT(fresh.pairs(), 0.5 * used.partner.capacity());
+  EXPECT_EQ(used.offset, fresh.offset);
+  EXPECT_EQ(used.partner, fresh.partner);
+  EXPECT_EQ(used.reverse_offset, fresh.reverse_offset);
+  EXPECT_EQ(used.reverse_pair, fresh.reverse_pair);
+  EXPECT_EQ(used.reverse_slot, fresh.reverse_slot);
+  ASSERT_EQ(used.spring.size(), fresh.spring.size());
+  for (const Vec3& s : used.spring) EXPECT_EQ(norm2(s), 0.0);
+}
+
 TEST(PairList, MatchesBruteForceForPolydisperseParticles) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0.0, 0.02), ur(0.0004, 0.0012);
