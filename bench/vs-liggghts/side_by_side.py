@@ -16,6 +16,8 @@ square rods D 5 mm, L 5 cm, gap 3 d, 1 m/s to 5 cm, dt 5e-6):
      threads, LIGGGHTS 2 ranks  (alternating, so slow drifts of the machine hit both codes).
      intrude reruns load the cached bed; its time is summary.json `wall_time_s` (intrusion
      only); LIGGGHTS's is the "Loop time" of the intrusion `run` (run_liggghts.py). Medians.
+     The timed intrude runs write what the LIGGGHTS deck writes, the rod forces only
+     (`output.snapshots = false`); the W runs keep their snapshots for `intrude analyze`.
 --large adds the paper's container with 6 mm grains (25 x 25 cm filled to 10 cm, ~34 k grains,
 cylindrical rods s = 2 d, to 8 cm) with K = 1 and R = 1. --cases quick,large,fine picks cases;
 "fine" is the paper's 2 mm grains in the reduced 8 x 9 cm container (~107 k grains, the bed of
@@ -159,7 +161,7 @@ def measured(cmd, log):
 
 # --------------------------------------------------------------------------- the two codes
 
-def run_intrude(args, case, seed, threads, out):
+def run_intrude(args, case, seed, threads, out, snapshots=True):
     out = Path(out)
     if out.exists():
         shutil.rmtree(out)
@@ -167,6 +169,8 @@ def run_intrude(args, case, seed, threads, out):
     # A case with shared_bed uses the user's bed cache (a bed other work has prepared already).
     cache = [] if CASES[case].get("shared_bed") else [f"bed.cache_dir={args.out / 'bed-cache'}"]
     sets = CASES[case]["sets"] + [f"bed.seed={seed}", f"run.threads={threads}"] + cache
+    if not snapshots:
+        sets.append("output.snapshots=false")
     cmd = [args.intrude, "run", str(REPO / CASES[case]["config"])]
     for s in sets:
         cmd += ["--set", s]
@@ -255,12 +259,12 @@ def run_case(args, case, seeds, repeats):
     tput = []
     run_dir = w[0]["intrude"]["run_dir"]
 
-    def timed(fn, *a, out):
+    def timed(fn, *a, out, **kw):
         """A timing run, repeated (up to --retries times) while other processes disturbed it;
         the least disturbed attempt counts."""
         tries = []
         for attempt in range(1 + args.retries):
-            tries.append(fn(*a, out if attempt == 0 else f"{out}-a{attempt}"))
+            tries.append(fn(*a, out if attempt == 0 else f"{out}-a{attempt}", **kw))
             if tries[-1]["other_cpu_cores"] <= args.disturbed:
                 break
             if attempt < args.retries:
@@ -273,9 +277,13 @@ def run_case(args, case, seeds, repeats):
         tput.append(best)
 
     for k in range(repeats):
-        timed(run_intrude, args, case, seeds[0], 1, out=base / f"tput/intrude-t1-r{k}")
+        # Same output as the LIGGGHTS deck, whose intrusion run writes only the thermo rows:
+        # no snapshots (on `fine` they are 4 x 50 MB, ~4 s of the run).
+        timed(run_intrude, args, case, seeds[0], 1, out=base / f"tput/intrude-t1-r{k}",
+              snapshots=False)
         timed(run_lig, args, case, seeds[0], 1, run_dir, out=base / f"tput/liggghts-np1-r{k}")
-        timed(run_intrude, args, case, seeds[0], 2, out=base / f"tput/intrude-t2-r{k}")
+        timed(run_intrude, args, case, seeds[0], 2, out=base / f"tput/intrude-t2-r{k}",
+              snapshots=False)
         timed(run_lig, args, case, seeds[0], 2, run_dir, out=base / f"tput/liggghts-np2-r{k}")
     # depth bins of args.bin
     dmax = min(min(x["intrude"]["final_depth_m"], x["liggghts"]["final_depth_m"]) for x in w)
@@ -400,7 +408,9 @@ def report(args, results, meta):
               "steps with the rods still (no tangential history can be passed over), then runs exactly "
               "intrude's step count with the same dt. Timings are of the intrusion only: intrude "
               "`summary.json` `wall_time_s` (bed loaded from the cache), LIGGGHTS `Loop time` of the "
-              "intrusion `run`. \"other CPU load\" is the busy CPU of all processes not started by this "
+              "intrusion `run`. Both write the same output in the timed runs: the rod forces every "
+              "`run.output_every` steps (intrude: `output.snapshots = false`; the LIGGGHTS deck has "
+              "no dump in its intrusion run). \"other CPU load\" is the busy CPU of all processes not started by this "
               "script during a run (whole process, bed loading and LIGGGHTS relaxation included), in "
               "cores (0 = quiet machine).", ""]
     if meta.get("rendered_from"):
