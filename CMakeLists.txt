@@ -44,7 +44,8 @@ intrude_module(core SOURCES src/intrude/core/particles.cpp src/intrude/core/mate
                DEPS OpenMP::OpenMP_CXX)
 intrude_module(neighbor SOURCES src/intrude/neighbor/cell_grid.cpp src/intrude/neighbor/pair_list.cpp
                DEPS intrude_core)
-intrude_module(contact SOURCES src/intrude/contact/hertz_batch.cpp DEPS intrude_core)
+intrude_module(contact SOURCES src/intrude/contact/hertz_batch.cpp src/intrude/contact/batch_gather.cpp
+               DEPS intrude_core)
 intrude_module(boundary SOURCES src/intrude/boundary/body.cpp DEPS intrude_core)
 intrude_module(sim SOURCES src/intrude/sim/world.cpp
                DEPS intrude_neighbor intrude_boundary intrude_contact)

@@ -63,6 +63,24 @@ TEST(World, SameResultForOneAndTwoThreadsOverSeveralBlocks) {
   EXPECT_EQ(one.state_checksum(), two.state_checksum());
 }
 
+// The contact batches filled eight pairs at a time from whole records (AVX-512) or pair by
+// pair: the same state bit for bit, over a pour with rebuilds, re-sorts and several blocks.
+TEST(World, VectorGatherGivesTheSameState) {
+  if (!batch_gather8_available()) GTEST_SKIP() << "this CPU (or build) has no AVX-512 gather";
+  const RunConfig cfg = medium_config();
+  World vector = make_container(cfg), scalar = make_container(cfg);
+  insert_particles(vector, cfg, particle_count_for(cfg));
+  insert_particles(scalar, cfg, particle_count_for(cfg));
+  scalar.settings.vector_gather = false;
+  vector.setup();
+  scalar.setup();
+  vector.run(6000);
+  scalar.run(6000);
+  EXPECT_GT(vector.rebuilds(), 2u);
+  EXPECT_GT(vector.pair_list().pairs(), 2000u);
+  EXPECT_EQ(vector.state_checksum(), scalar.state_checksum());
+}
+
 // Newton's third law over the whole system: the contact forces on the grains (total minus
 // gravity) and the reactions on the walls sum to zero, so no pair is lost or counted twice
 // between the blocks of the contact loop and the reverse-list pass.

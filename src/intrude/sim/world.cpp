@@ -262,6 +262,7 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
   // One PairParams for every particle pair (a single particle material): the batch lanes hold
   // it already and the gather skips the per-contact lookup.
   const PairParams* uniform = single_material_ && n ? &materials.pair(mat[0], mat[0]) : nullptr;
+  const bool vector_gather = uniform && settings.vector_gather && batch_gather8_available();
   const auto flush = [&](HertzBatch& b, std::size_t block_end) {
     hertz_history_batch(b, dt);
     // The contacts of one owner are consecutive: its sum is carried in registers (the same
@@ -327,10 +328,43 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
       const GrainMotion* const motion = motion_.data();
       const std::uint32_t k_begin = pairs_.offset[b0], k_end = pairs_.offset[b1];
       constexpr std::uint32_t kChunk = 64;
-      std::uint32_t touching[kChunk], apart[kChunk];
+      // With the vector gather, touching pairs are taken eight at a time; fewer than eight left
+      // at the end of a chunk wait at the front of `touching` for the next one (the contacts
+      // keep their list order, so the results do not change).
+      std::uint32_t touching[kChunk + 8], apart[kChunk];
+      std::uint32_t pending = 0;
+      const auto gather_one = [&](std::uint32_t k) {
+        if (batch.size == HertzBatch::kCapacity) flush(batch, b1);
+        const std::uint32_t i = owner[k], j = partner[k];
+        touched_[k] = 1;
+        const std::size_t s = batch.size++;
+        const GrainShape& gi = shape[i];
+        const GrainMotion& mi = motion[i];
+        const GrainShape& gj = shape[j];
+        const GrainMotion& mj = motion[j];
+        const Vec3 d = Vec3{gi.x, gi.y, gi.z} - Vec3{gj.x, gj.y, gj.z};
+        const Vec3 rv = mi.velocity - mj.velocity;
+        batch.dx[s] = d.x, batch.dy[s] = d.y, batch.dz[s] = d.z;
+        batch.ri[s] = gi.r, batch.rj[s] = gj.r, batch.mi[s] = mi.mass, batch.mj[s] = mj.mass;
+        batch.rvx[s] = rv.x, batch.rvy[s] = rv.y, batch.rvz[s] = rv.z;
+        batch.wix[s] = mi.angular_velocity.x, batch.wiy[s] = mi.angular_velocity.y;
+        batch.wiz[s] = mi.angular_velocity.z;
+        batch.wjx[s] = mj.angular_velocity.x, batch.wjy[s] = mj.angular_velocity.y;
+        batch.wjz[s] = mj.angular_velocity.z;
+        if (!uniform) {
+          const PairParams& pp = materials.pair(mi.material, mj.material);
+          batch.youngs[s] = pp.effective_youngs, batch.shear[s] = pp.effective_shear;
+          batch.beta[s] = pp.beta, batch.friction[s] = pp.friction;
+        }
+        const Vec3& sp = pairs_.spring[k];
+        batch.sx[s] = sp.x, batch.sy[s] = sp.y, batch.sz[s] = sp.z;
+        batch.owner[s] = i;
+        batch.pair[s] = k;
+        batch.partner[s] = j;
+      };
       for (std::uint32_t kb = k_begin; kb < k_end; kb += kChunk) {
         const std::uint32_t ke = std::min(kb + kChunk, k_end);
-        std::uint32_t nt = 0, na = 0;
+        std::uint32_t nt = pending, na = 0;
         for (std::uint32_t k = kb; k < ke; ++k) {
           // The partner records a chunk ahead are fetched now: close in memory but spread
           // over more streams than the hardware prefetcher follows.
@@ -358,37 +392,22 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
           pairs_.spring[k] = {};
           if (partner[k] >= b1) cross_force_[slot[k]] = cross_torque_j_[slot[k]] = {};
         }
-        for (std::uint32_t q = 0; q < nt; ++q) {
-          if (batch.size == HertzBatch::kCapacity) flush(batch, b1);
-          const std::uint32_t k = touching[q];
-          const std::uint32_t i = owner[k], j = partner[k];
-          touched_[k] = 1;
-          const std::size_t s = batch.size++;
-          const GrainShape& gi = shape[i];
-          const GrainMotion& mi = motion[i];
-          const GrainShape& gj = shape[j];
-          const GrainMotion& mj = motion[j];
-          const Vec3 d = Vec3{gi.x, gi.y, gi.z} - Vec3{gj.x, gj.y, gj.z};
-          const Vec3 rv = mi.velocity - mj.velocity;
-          batch.dx[s] = d.x, batch.dy[s] = d.y, batch.dz[s] = d.z;
-          batch.ri[s] = gi.r, batch.rj[s] = gj.r, batch.mi[s] = mi.mass, batch.mj[s] = mj.mass;
-          batch.rvx[s] = rv.x, batch.rvy[s] = rv.y, batch.rvz[s] = rv.z;
-          batch.wix[s] = mi.angular_velocity.x, batch.wiy[s] = mi.angular_velocity.y;
-          batch.wiz[s] = mi.angular_velocity.z;
-          batch.wjx[s] = mj.angular_velocity.x, batch.wjy[s] = mj.angular_velocity.y;
-          batch.wjz[s] = mj.angular_velocity.z;
-          if (!uniform) {
-            const PairParams& pp = materials.pair(mi.material, mj.material);
-            batch.youngs[s] = pp.effective_youngs, batch.shear[s] = pp.effective_shear;
-            batch.beta[s] = pp.beta, batch.friction[s] = pp.friction;
+        if (vector_gather) {
+          std::uint32_t q = 0;
+          for (; q + 8 <= nt; q += 8) {
+            if (batch.size + 8 > HertzBatch::kCapacity) flush(batch, b1);
+            for (std::uint32_t u = q; u < q + 8; ++u) touched_[touching[u]] = 1;
+            batch_gather8(batch, batch.size, touching + q, owner, partner, shape, motion,
+                          pairs_.spring.data());
+            batch.size += 8;
           }
-          const Vec3& sp = pairs_.spring[k];
-          batch.sx[s] = sp.x, batch.sy[s] = sp.y, batch.sz[s] = sp.z;
-          batch.owner[s] = i;
-          batch.pair[s] = k;
-          batch.partner[s] = j;
+          pending = nt - q;
+          for (std::uint32_t u = 0; u < pending; ++u) touching[u] = touching[q + u];
+        } else {
+          for (std::uint32_t q = 0; q < nt; ++q) gather_one(touching[q]);
         }
       }
+      for (std::uint32_t u = 0; u < pending; ++u) gather_one(touching[u]);
       flush(batch, b1);
     }
   }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "intrude/boundary/body.hpp"
+#include "intrude/contact/batch_gather.hpp"
 #include "intrude/contact/hertz_batch.hpp"
 #include "intrude/contact/hertz_history.hpp"
 #include "intrude/core/material.hpp"
@@ -23,6 +24,10 @@ struct WorldSettings {
   Vec3 gravity{0.0, 0.0, -9.81};    // m/s^2
   double skin = 0.0;                // Verlet skin, m (0: 0.25 * smallest diameter, set at setup)
   int sort_every_rebuilds = 20;     // spatial sort of particle slots every N rebuilds (0: never)
+  // Fill the contact batches eight pairs at a time from whole records (contact/batch_gather.hpp)
+  // when the CPU has AVX-512 and all grains share a material. Results are the same either way
+  // (bit for bit); off is for tests and measurements.
+  bool vector_gather = true;
 };
 
 // Wall-clock seconds spent per stage, accumulated (the LIGGGHTS Pair/Neigh/Modify breakdown).
@@ -116,14 +121,6 @@ class World {
   std::vector<std::uint8_t> touched_;  // per pair: touching at the last force pass (or unknown)
   std::vector<Vec3> boundary_force_, boundary_torque_, boundary_body_torque_;
   // Per grain, what the contact kernel reads of a partner, packed (refreshed every force pass).
-  struct alignas(32) GrainShape {
-    double x, y, z, r;
-  };
-  struct alignas(64) GrainMotion {
-    Vec3 velocity, angular_velocity;
-    double mass;
-    std::uint32_t material;
-  };
   std::vector<GrainShape> shape_;
   std::vector<GrainMotion> motion_;
   bool packed_ = false;  // shape_ and motion_ hold the current state

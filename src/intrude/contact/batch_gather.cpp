@@ -1,0 +1,170 @@
+// Eight lanes of a HertzBatch from whole records: each record is loaded as one vector and the
+// eight records are transposed in registers (AVX-512), so that each lane array gets one vector
+// store instead of eight scalar ones. Measured against the scalar gather in World's contact
+// loop (docs/performance.md, session 8).
+#include "intrude/contact/batch_gather.hpp"
+
+#include <cstddef>
+#include <type_traits>
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define INTRUDE_GATHER_AVX512 1
+// GCC 12's AVX-512 headers initialise their undefined vectors from themselves.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#endif
+
+namespace intrude {
+
+static_assert(sizeof(Vec3) == 3 * sizeof(double) && std::is_standard_layout_v<Vec3>);
+static_assert(sizeof(GrainShape) == 32 && sizeof(GrainMotion) == 64);
+static_assert(offsetof(GrainMotion, angular_velocity) == 24 && offsetof(GrainMotion, mass) == 48);
+
+namespace {
+
+// The scalar version of the same lanes (CPUs without AVX-512, sanitizer builds).
+void gather8_scalar(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
+                    const std::uint32_t* owner, const std::uint32_t* partner,
+                    const GrainShape* shape, const GrainMotion* motion, const Vec3* spring) {
+  for (std::size_t q = 0; q < 8; ++q, ++s) {
+    const std::uint32_t k = pair[q], i = owner[k], j = partner[k];
+    const GrainShape& gi = shape[i];
+    const GrainShape& gj = shape[j];
+    const GrainMotion& mi = motion[i];
+    const GrainMotion& mj = motion[j];
+    b.dx[s] = gi.x - gj.x, b.dy[s] = gi.y - gj.y, b.dz[s] = gi.z - gj.z;
+    b.ri[s] = gi.r, b.rj[s] = gj.r, b.mi[s] = mi.mass, b.mj[s] = mj.mass;
+    b.rvx[s] = mi.velocity.x - mj.velocity.x;
+    b.rvy[s] = mi.velocity.y - mj.velocity.y;
+    b.rvz[s] = mi.velocity.z - mj.velocity.z;
+    b.wix[s] = mi.angular_velocity.x, b.wiy[s] = mi.angular_velocity.y;
+    b.wiz[s] = mi.angular_velocity.z;
+    b.wjx[s] = mj.angular_velocity.x, b.wjy[s] = mj.angular_velocity.y;
+    b.wjz[s] = mj.angular_velocity.z;
+    b.sx[s] = spring[k].x, b.sy[s] = spring[k].y, b.sz[s] = spring[k].z;
+    b.owner[s] = i, b.pair[s] = k, b.partner[s] = j;
+  }
+}
+
+#ifdef INTRUDE_GATHER_AVX512
+#define INTRUDE_AVX512 __attribute__((target("avx512f,avx512vl")))
+
+// Rows r[0..8) of eight doubles become columns c[0..8) (c[m][q] = r[q][m]): 24 shuffles.
+INTRUDE_AVX512 inline void transpose8(const __m512d r[8], __m512d c[8]) {
+  __m512d t[8], v[8];
+  for (int p = 0; p < 4; ++p) {
+    t[2 * p] = _mm512_unpacklo_pd(r[2 * p], r[2 * p + 1]);      // even columns of rows 2p, 2p+1
+    t[2 * p + 1] = _mm512_unpackhi_pd(r[2 * p], r[2 * p + 1]);  // odd columns
+  }
+  // v[0] = [r0_0 r1_0 | r0_4 r1_4 | r2_0 r3_0 | r2_4 r3_4], v[1] the same for columns 2 and 6,
+  // v[2], v[3] for rows 4-7; v[4..8) likewise for the odd columns.
+  for (int h = 0; h < 2; ++h) {
+    v[4 * h + 0] = _mm512_shuffle_f64x2(t[h], t[2 + h], 0x88);
+    v[4 * h + 1] = _mm512_shuffle_f64x2(t[h], t[2 + h], 0xDD);
+    v[4 * h + 2] = _mm512_shuffle_f64x2(t[4 + h], t[6 + h], 0x88);
+    v[4 * h + 3] = _mm512_shuffle_f64x2(t[4 + h], t[6 + h], 0xDD);
+  }
+  c[0] = _mm512_shuffle_f64x2(v[0], v[2], 0x88);
+  c[4] = _mm512_shuffle_f64x2(v[0], v[2], 0xDD);
+  c[2] = _mm512_shuffle_f64x2(v[1], v[3], 0x88);
+  c[6] = _mm512_shuffle_f64x2(v[1], v[3], 0xDD);
+  c[1] = _mm512_shuffle_f64x2(v[4], v[6], 0x88);
+  c[5] = _mm512_shuffle_f64x2(v[4], v[6], 0xDD);
+  c[3] = _mm512_shuffle_f64x2(v[5], v[7], 0x88);
+  c[7] = _mm512_shuffle_f64x2(v[5], v[7], 0xDD);
+}
+
+// [spring a, 0 | spring c, 0]: three doubles each, loaded with a mask (nothing is read past the
+// end of the array).
+INTRUDE_AVX512 inline __m512d two_springs(const Vec3* spring, std::uint32_t a, std::uint32_t c) {
+  return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(0x7, &spring[a].x)),
+                            _mm256_maskz_loadu_pd(0x7, &spring[c].x), 1);
+}
+
+INTRUDE_AVX512 void gather8_avx512(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
+                                   const std::uint32_t* owner, const std::uint32_t* partner,
+                                   const GrainShape* shape, const GrainMotion* motion,
+                                   const Vec3* spring) {
+  std::uint32_t i[8], j[8];
+  for (int q = 0; q < 8; ++q) {
+    i[q] = owner[pair[q]];
+    j[q] = partner[pair[q]];
+  }
+  __m512d rows[8], cols[8];
+  // Shapes: row q = [x y z r of i | x y z r of j].
+  for (int q = 0; q < 8; ++q)
+    rows[q] = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(&shape[i[q]].x)),
+                                 _mm256_load_pd(&shape[j[q]].x), 1);
+  transpose8(rows, cols);
+  _mm512_storeu_pd(b.dx + s, _mm512_sub_pd(cols[0], cols[4]));
+  _mm512_storeu_pd(b.dy + s, _mm512_sub_pd(cols[1], cols[5]));
+  _mm512_storeu_pd(b.dz + s, _mm512_sub_pd(cols[2], cols[6]));
+  _mm512_storeu_pd(b.ri + s, cols[3]);
+  _mm512_storeu_pd(b.rj + s, cols[7]);
+  // Motion of i: row q = [v w m material] (the material lane is not used).
+  __m512d ci[8];
+  for (int q = 0; q < 8; ++q) rows[q] = _mm512_load_pd(&motion[i[q]].velocity.x);
+  transpose8(rows, ci);
+  for (int q = 0; q < 8; ++q) rows[q] = _mm512_load_pd(&motion[j[q]].velocity.x);
+  transpose8(rows, cols);
+  _mm512_storeu_pd(b.rvx + s, _mm512_sub_pd(ci[0], cols[0]));
+  _mm512_storeu_pd(b.rvy + s, _mm512_sub_pd(ci[1], cols[1]));
+  _mm512_storeu_pd(b.rvz + s, _mm512_sub_pd(ci[2], cols[2]));
+  _mm512_storeu_pd(b.wix + s, ci[3]);
+  _mm512_storeu_pd(b.wiy + s, ci[4]);
+  _mm512_storeu_pd(b.wiz + s, ci[5]);
+  _mm512_storeu_pd(b.mi + s, ci[6]);
+  _mm512_storeu_pd(b.wjx + s, cols[3]);
+  _mm512_storeu_pd(b.wjy + s, cols[4]);
+  _mm512_storeu_pd(b.wjz + s, cols[5]);
+  _mm512_storeu_pd(b.mj + s, cols[6]);
+  // Springs: rows R0 = [s0 | s2], R1 = [s1 | s3], R2 = [s4 | s6], R3 = [s5 | s7].
+  const __m512d r0 = two_springs(spring, pair[0], pair[2]);
+  const __m512d r1 = two_springs(spring, pair[1], pair[3]);
+  const __m512d r2 = two_springs(spring, pair[4], pair[6]);
+  const __m512d r3 = two_springs(spring, pair[5], pair[7]);
+  const __m512d lo01 = _mm512_unpacklo_pd(r0, r1), lo23 = _mm512_unpacklo_pd(r2, r3);
+  const __m512d hi01 = _mm512_unpackhi_pd(r0, r1), hi23 = _mm512_unpackhi_pd(r2, r3);
+  _mm512_storeu_pd(b.sx + s, _mm512_shuffle_f64x2(lo01, lo23, 0x88));
+  _mm512_storeu_pd(b.sz + s, _mm512_shuffle_f64x2(lo01, lo23, 0xDD));
+  _mm512_storeu_pd(b.sy + s, _mm512_shuffle_f64x2(hi01, hi23, 0x88));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair + s),
+                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pair)));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.owner + s),
+                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(i)));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.partner + s),
+                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(j)));
+}
+#endif
+
+}  // namespace
+
+#ifdef INTRUDE_GATHER_AVX512
+#pragma GCC diagnostic pop
+#endif
+
+bool batch_gather8_available() {
+#ifdef INTRUDE_GATHER_AVX512
+  static const bool available =
+      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+  return available;
+#else
+  return false;
+#endif
+}
+
+void batch_gather8(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
+                   const std::uint32_t* owner, const std::uint32_t* partner,
+                   const GrainShape* shape, const GrainMotion* motion, const Vec3* spring) {
+#ifdef INTRUDE_GATHER_AVX512
+  if (batch_gather8_available()) {
+    gather8_avx512(b, s, pair, owner, partner, shape, motion, spring);
+    return;
+  }
+#endif
+  gather8_scalar(b, s, pair, owner, partner, shape, motion, spring);
+}
+
+}  // namespace intrude
