@@ -83,24 +83,25 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
       const double ri = radius[i] + skin;
       int cx, cy, cz;
       grid.cell_coords(xi, cx, cy, cz);
+      // The three cells along x of each of the nine rows are consecutive in the grid, so each
+      // row is one range of candidates: nine short loops per grain instead of 27 (with ~2
+      // grains per cell, the exit of each loop was a likely misprediction). Same candidates in
+      // the same order.
+      const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, grid.nx() - 1);
       for (int dz = -1; dz <= 1; ++dz) {
         const int z = cz + dz;
         if (z < 0 || z >= grid.nz()) continue;
         for (int dy = -1; dy <= 1; ++dy) {
           const int y = cy + dy;
           if (y < 0 || y >= grid.ny()) continue;
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int x = cx + dx;
-            if (x < 0 || x >= grid.nx()) continue;
-            const int c = grid.index(x, y, z);
-            const std::uint32_t s0 = start[c], s1 = start[c + 1];
-            if (local.size() < m + (s1 - s0)) local.resize(2 * (m + (s1 - s0)));
-            for (std::uint32_t s = s0; s < s1; ++s) {
-              const std::uint32_t j = cells[s];
-              const double reach = ri + radius[j];
-              local[m] = j;
-              m += static_cast<std::size_t>((j > i) & (norm2(position[j] - xi) < reach * reach));
-            }
+          const std::uint32_t s0 = start[grid.index(x0, y, z)];
+          const std::uint32_t s1 = start[grid.index(x1, y, z) + 1];
+          if (local.size() < m + (s1 - s0)) local.resize(2 * (m + (s1 - s0)));
+          for (std::uint32_t s = s0; s < s1; ++s) {
+            const std::uint32_t j = cells[s];
+            const double reach = ri + radius[j];
+            local[m] = j;
+            m += static_cast<std::size_t>((j > i) & (norm2(position[j] - xi) < reach * reach));
           }
         }
       }
