@@ -81,6 +81,30 @@ TEST(World, VectorGatherGivesTheSameState) {
   EXPECT_EQ(vector.state_checksum(), scalar.state_checksum());
 }
 
+// Steps that leave their second half kick to the next step (World::run does, but for the last)
+// give the state of finished steps bit for bit; the state is refused while a kick is pending.
+TEST(World, UnfinishedStepsGiveTheSameState) {
+  const RunConfig cfg = tiny_config();
+  World fused = make_container(cfg), plain = make_container(cfg);
+  insert_particles(fused, cfg, particle_count_for(cfg));
+  insert_particles(plain, cfg, particle_count_for(cfg));
+  fused.setup();
+  plain.setup();
+  fused.run(6000);
+  for (int s = 0; s < 6000; ++s) plain.step();
+  EXPECT_GT(plain.rebuilds(), 2u);
+  EXPECT_EQ(fused.state_checksum(), plain.state_checksum());
+  fused.step(false);
+  EXPECT_TRUE(fused.kick_pending());
+  EXPECT_THROW(fused.kinetic_energy(), std::logic_error);
+  EXPECT_THROW(fused.state_checksum(), std::logic_error);
+  std::ostringstream out;
+  EXPECT_THROW(fused.save(out), std::logic_error);
+  fused.finish_step();
+  plain.step();
+  EXPECT_EQ(fused.state_checksum(), plain.state_checksum());
+}
+
 // Newton's third law over the whole system: the contact forces on the grains (total minus
 // gravity) and the reactions on the walls sum to zero, so no pair is lost or counted twice
 // between the blocks of the contact loop and the reverse-list pass.

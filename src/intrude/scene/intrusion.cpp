@@ -86,8 +86,12 @@ IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface
     return false;
   };
   while (st.step < st.steps) {
-    world.record_pair_forces = ends_at_snapshot(st.step + 1);
-    world.step();
+    // The step's second half kick is left for the next step (one pass less, same results)
+    // unless something reads the particles after it: a snapshot, a checkpoint, the end.
+    const bool snapshot_next = ends_at_snapshot(st.step + 1);
+    world.record_pair_forces = snapshot_next;
+    const bool checkpoint_next = checkpoint && (st.step + 1) % checkpoint_every == 0;
+    world.step(snapshot_next || checkpoint_next || st.step + 1 == st.steps);
     ++st.step;
     const ForceSample cur = sample(st.step);
     // Trapezoid over this step's depth increment, split at the free surface and clipped at

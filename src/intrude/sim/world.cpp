@@ -15,6 +15,8 @@
 #include <limits>
 #include <ostream>
 #include <stdexcept>
+#include <string>
+#include <type_traits>
 
 namespace intrude {
 
@@ -44,6 +46,7 @@ double seconds_since(Clock::time_point t0) {
 }  // namespace
 
 void World::setup() {
+  finish_step();
   if (settings.skin <= 0.0) {
     double dmin = std::numeric_limits<double>::max();
     for (double r : particles.radius) dmin = std::min(dmin, 2.0 * r);
@@ -55,15 +58,17 @@ void World::setup() {
 }
 
 void World::add_body(Body body) {
+  finish_step();
   bodies.push_back(std::move(body));
   if (ready_) rebuild();
 }
 
-void World::step() {
+void World::step(bool finish) {
   if (!ready_) setup();
   const double dt = settings.timestep;
   auto t0 = Clock::now();
   max_displacement2_ = kick_drift_pack(0.5 * dt, dt);
+  kick_pending_ = false;
   double max_body_move = 0.0;
   for (Body& b : bodies) {
     if (b.velocity == Vec3{}) continue;
@@ -79,7 +84,41 @@ void World::step() {
 
   const double half_skin = 0.5 * settings.skin;
   if (max_displacement2_ > half_skin * half_skin || max_body_move > half_skin) rebuild();
-  compute_forces(dt, 0.5 * dt);  // ends with the second half kick
+  if (finish) {
+    compute_forces(dt, 0.5 * dt);  // ends with the second half kick
+  } else {
+    compute_forces(dt, 0.0);
+    kick_pending_ = true;
+    pending_half_dt_ = 0.5 * dt;
+  }
+}
+
+// The second half kick left by an unfinished step, alone (the next step would do it with its
+// first half kick).
+void World::finish_step() {
+  if (!kick_pending_) return;
+  const auto t0 = Clock::now();
+  Particles& p = particles;
+  const std::size_t n = p.size();
+  const double h = pending_half_dt_;
+  const std::size_t block = particle_block(n), nblocks = block_count(n);
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (std::size_t blk = 0; blk < nblocks; ++blk) {
+    const std::size_t b1 = std::min(n, (blk + 1) * block);
+    for (std::size_t i = blk * block; i < b1; ++i) {
+      p.velocity[i] += (h * p.inv_mass[i]) * p.force[i];
+      p.angular_velocity[i] += (h * p.inv_inertia[i]) * p.torque[i];
+    }
+  }
+  kick_pending_ = false;
+  packed_ = false;
+  times_.integrate += seconds_since(t0);
+}
+
+void World::require_finished(const char* what) const {
+  if (kick_pending_)
+    throw std::logic_error(std::string("World::") + what +
+                           ": the last step is unfinished (call finish_step() first)");
 }
 
 // What the kernel reads of partner j, packed into one 32-byte and one 64-byte record per grain:
@@ -110,20 +149,33 @@ double World::kick_drift_pack(double half_dt, double dt) {
   size_records();
   const std::vector<Vec3>& at_build = position_at_build_;
   double max2 = 0.0;
-  // Over the blocks of the contact loop, so that each thread finds its particles in its cache.
-  const std::size_t block = particle_block(n), nblocks = block_count(n);
-#pragma omp parallel for schedule(static) reduction(max : max2) if (n >= kParallelMin)
-  for (std::size_t blk = 0; blk < nblocks; ++blk) {
-    const std::size_t b1 = std::min(n, (blk + 1) * block);
-    for (std::size_t i = blk * block; i < b1; ++i) {
-      const Vec3 v = p.velocity[i] + (half_dt * p.inv_mass[i]) * p.force[i];
-      const Vec3 w = p.angular_velocity[i] + (half_dt * p.inv_inertia[i]) * p.torque[i];
-      const Vec3 x = p.position[i] + dt * v;
-      p.velocity[i] = v, p.angular_velocity[i] = w, p.position[i] = x;
-      max2 = std::max(max2, norm2(x - at_build[i]));
-      pack(i, x, v, w);
+  // The last step's second half kick, if it was left pending, then this step's first: the
+  // same two additions as in two passes.
+  const double h0 = kick_pending_ ? pending_half_dt_ : 0.0;
+  const auto pass = [&](auto pending) {
+    double m2 = 0.0;
+    // Over the blocks of the contact loop, so that each thread finds its particles in its cache.
+    const std::size_t block = particle_block(n), nblocks = block_count(n);
+#pragma omp parallel for schedule(static) reduction(max : m2) if (n >= kParallelMin)
+    for (std::size_t blk = 0; blk < nblocks; ++blk) {
+      const std::size_t b1 = std::min(n, (blk + 1) * block);
+      for (std::size_t i = blk * block; i < b1; ++i) {
+        Vec3 v0 = p.velocity[i], w0 = p.angular_velocity[i];
+        if constexpr (decltype(pending)::value) {
+          v0 += (h0 * p.inv_mass[i]) * p.force[i];
+          w0 += (h0 * p.inv_inertia[i]) * p.torque[i];
+        }
+        const Vec3 v = v0 + (half_dt * p.inv_mass[i]) * p.force[i];
+        const Vec3 w = w0 + (half_dt * p.inv_inertia[i]) * p.torque[i];
+        const Vec3 x = p.position[i] + dt * v;
+        p.velocity[i] = v, p.angular_velocity[i] = w, p.position[i] = x;
+        m2 = std::max(m2, norm2(x - at_build[i]));
+        pack(i, x, v, w);
+      }
     }
-  }
+    return m2;
+  };
+  max2 = kick_pending_ ? pass(std::true_type{}) : pass(std::false_type{});
   packed_ = true;
   return max2;
 }
@@ -496,6 +548,7 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
 }
 
 double World::kinetic_energy() const {
+  require_finished("kinetic_energy");
   double e = 0.0;
   for (std::size_t i = 0; i < particles.size(); ++i) {
     e += 0.5 * particles.mass[i] * norm2(particles.velocity[i]);
@@ -561,6 +614,7 @@ constexpr std::uint64_t kCheckpointMagic = 0x33304b4350524e49ull;  // "INRPCK03"
 }  // namespace
 
 std::uint64_t World::state_checksum() const {
+  require_finished("state_checksum");
   Fnv f;
   f.vec(particles.position);
   f.vec(particles.velocity);
@@ -580,6 +634,7 @@ std::uint64_t World::state_checksum() const {
 }
 
 void World::save(std::ostream& out) const {
+  require_finished("save");
   put(out, kCheckpointMagic);
   put(out, time_);
   put(out, steps_);
@@ -633,6 +688,7 @@ void World::save(std::ostream& out) const {
 }
 
 void World::load(std::istream& in) {
+  kick_pending_ = false;  // the loaded state is a finished step
   std::uint64_t magic = 0;
   get(in, magic);
   if (magic != kCheckpointMagic) throw std::runtime_error("not an intrude checkpoint");

@@ -54,12 +54,20 @@ class World {
   // Builds lists and computes the initial forces; call once before stepping (and after any
   // change of particles or bodies made from outside).
   void setup();
-  void step();
+  // One velocity-Verlet step. With finish = false its second half kick is left for the next
+  // step, which does it in the same pass as its own first half kick (the same operations in
+  // the same order: identical results, one pass over the particles less). Until a finished step
+  // or finish_step(), the particle velocities are half a step behind: only for loops that read
+  // nothing but the time and the body forces in between. save(), state_checksum() and
+  // kinetic_energy() refuse a pending kick.
+  void step(bool finish = true);
+  void finish_step();
+  bool kick_pending() const { return kick_pending_; }
   // Adds a body to a running world (e.g. intruders placed above a loaded bed); the lists are
   // rebuilt at once and contact history is kept.
   void add_body(Body body);
-  void run(std::uint64_t steps) {
-    for (std::uint64_t s = 0; s < steps; ++s) step();
+  void run(std::uint64_t steps) {  // ends with a finished step
+    for (std::uint64_t s = 0; s < steps; ++s) step(s + 1 == steps);
   }
 
   double time() const { return time_; }
@@ -96,11 +104,14 @@ class World {
   void pack(std::size_t i);  // shape_[i] and motion_[i] from the particle arrays
   void pack(std::size_t i, const Vec3& x, const Vec3& v, const Vec3& w);  // from held values
   double kick_drift_pack(double half_dt, double dt);
+  void require_finished(const char* what) const;
 
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
   std::uint64_t rebuilds_ = 0;
   bool ready_ = false;
+  bool kick_pending_ = false;   // the last step's second half kick is still to be done
+  double pending_half_dt_ = 0.0;
   double max_displacement2_ = 0.0;
 
   CellGrid grid_;
