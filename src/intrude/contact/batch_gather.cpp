@@ -76,11 +76,15 @@ INTRUDE_AVX512 inline void transpose8(const __m512d r[8], __m512d c[8]) {
   c[7] = _mm512_shuffle_f64x2(v[5], v[7], 0xDD);
 }
 
-// [spring a, 0 | spring c, 0]: three doubles each, loaded with a mask (nothing is read past the
-// end of the array).
+// [spring a, 0 | spring c, 0]: three doubles each (nothing is read past the end of the array).
+INTRUDE_AVX512 inline __m256d one_spring(const Vec3* spring, std::uint32_t a) {
+  // x, y as one 16-byte load and z as one 8-byte load: loads that cover exactly the spring, so
+  // that they are forwarded from the stores of the last flush like the scalar loads were.
+  return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(&spring[a].x)),
+                              _mm_load_sd(&spring[a].z), 1);
+}
 INTRUDE_AVX512 inline __m512d two_springs(const Vec3* spring, std::uint32_t a, std::uint32_t c) {
-  return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(0x7, &spring[a].x)),
-                            _mm256_maskz_loadu_pd(0x7, &spring[c].x), 1);
+  return _mm512_insertf64x4(_mm512_castpd256_pd512(one_spring(spring, a)), one_spring(spring, c), 1);
 }
 
 INTRUDE_AVX512 void gather8_avx512(HertzBatch& b, std::size_t s, const std::uint32_t* pair,

@@ -378,6 +378,7 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
       const std::uint32_t* const partner = pairs_.partner.data();
       const GrainShape* const shape = shape_.data();
       const GrainMotion* const motion = motion_.data();
+      const Vec3* const spring = pairs_.spring.data();
       const std::uint32_t k_begin = pairs_.offset[b0], k_end = pairs_.offset[b1];
       constexpr std::uint32_t kChunk = 64;
       // With the vector gather, touching pairs are taken eight at a time; fewer than eight left
@@ -420,9 +421,11 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
         for (std::uint32_t k = kb; k < ke; ++k) {
           // The partner records a chunk ahead are fetched now: close in memory but spread
           // over more streams than the hardware prefetcher follows.
-          const std::uint32_t ahead = partner[std::min(k + kChunk, k_end - 1)];
+          const std::uint32_t k_ahead = std::min(k + kChunk, k_end - 1);
+          const std::uint32_t ahead = partner[k_ahead];
           __builtin_prefetch(&shape[ahead]);
           __builtin_prefetch(&motion[ahead]);
+          __builtin_prefetch(&spring[k_ahead]);
           const GrainShape& gi = shape[owner[k]];
           const GrainShape& gj = shape[partner[k]];
           const double rsum = gi.r + gj.r;
