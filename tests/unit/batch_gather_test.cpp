@@ -4,6 +4,7 @@
 // masked loads must not read past it; ASan builds take the scalar path).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <random>
@@ -75,6 +76,55 @@ TEST(BatchGather, LanesEqualTheScalarGather) {
       EXPECT_TRUE(same_bits(b.sy[l], spring[k].y));
       EXPECT_TRUE(same_bits(b.sz[l], spring[k].z));
     }
+  }
+}
+
+// The candidate split, eight pairs at a time, against the pair-by-pair split: the same touching
+// and apart lists in the same order, for random distances around r_i + r_j (some exactly at it)
+// and a range that is not a multiple of eight.
+TEST(BatchGather, SplitEqualsThePairByPairSplit) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const std::size_t n = 200, pairs = 1003;
+  std::vector<GrainShape> shape(n);
+  std::vector<GrainMotion> motion(n);
+  // Centres in a 3 mm cube, radii 0.5-1 mm: about half of the pairs touch.
+  for (std::size_t i = 0; i < n; ++i)
+    shape[i] = {3e-3 * u(rng), 3e-3 * u(rng), 3e-3 * u(rng), 0.5e-3 + 0.5e-3 * u(rng)};
+  std::vector<std::uint32_t> owner(pairs), partner(pairs);
+  std::vector<Vec3> spring(pairs);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    owner[k] = static_cast<std::uint32_t>(k / 6);
+    partner[k] = static_cast<std::uint32_t>(owner[k] + 1 + k % 7);
+  }
+  // Some partners exactly r_i + r_j away along x (in or out by the last bit, both splits alike).
+  for (std::size_t k = 0; k < pairs; k += 42) {
+    const std::uint32_t i = owner[k], j = partner[k];
+    shape[j] = {shape[i].x + shape[i].r + shape[j].r, shape[i].y, shape[i].z, shape[j].r};
+  }
+  std::vector<std::uint32_t> t_vec(pairs + 16), a_vec(pairs + 16), t_ref(pairs + 16),
+      a_ref(pairs + 16);
+  std::uint32_t nt_vec = 0, na_vec = 0, nt_ref = 0, na_ref = 0;
+  for (std::uint32_t kb = 0; kb < pairs; kb += 64) {
+    const std::uint32_t ke = std::min<std::uint32_t>(kb + 64, pairs);
+    split_candidates(true, kb, ke, 64, pairs - 1, owner.data(), partner.data(), shape.data(),
+                     motion.data(), spring.data(), t_vec.data(), nt_vec, a_vec.data(), na_vec);
+    split_candidates(false, kb, ke, 64, pairs - 1, owner.data(), partner.data(), shape.data(),
+                     motion.data(), spring.data(), t_ref.data(), nt_ref, a_ref.data(), na_ref);
+  }
+  ASSERT_EQ(nt_vec + na_vec, pairs);
+  EXPECT_GT(nt_ref, pairs / 10);
+  EXPECT_GT(na_ref, pairs / 10);
+  ASSERT_EQ(nt_vec, nt_ref);
+  ASSERT_EQ(na_vec, na_ref);
+  t_vec.resize(nt_vec), t_ref.resize(nt_ref), a_vec.resize(na_vec), a_ref.resize(na_ref);
+  EXPECT_EQ(t_vec, t_ref);
+  EXPECT_EQ(a_vec, a_ref);
+  // The reference split is the definition: touching iff norm2(x_i - x_j) < (r_i + r_j)^2.
+  for (std::uint32_t k : t_ref) {
+    const GrainShape &a = shape[owner[k]], &b = shape[partner[k]];
+    const double rs = a.r + b.r;
+    EXPECT_LT(norm2(Vec3{a.x - b.x, a.y - b.y, a.z - b.z}), rs * rs);
   }
 }
 

@@ -4,6 +4,7 @@
 // loop (docs/performance.md, session 8).
 #include "intrude/contact/batch_gather.hpp"
 
+#include <algorithm>
 #include <cstddef>
 #include <type_traits>
 
@@ -46,6 +47,33 @@ void gather8_scalar(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
     b.sx[s] = spring[k].x, b.sy[s] = spring[k].y, b.sz[s] = spring[k].z;
     b.owner[s] = i, b.pair[s] = k, b.partner[s] = j;
   }
+}
+
+// One candidate of split_candidates.
+[[gnu::always_inline]] inline void split_one(std::uint32_t k, std::uint32_t ahead,
+                                             std::uint32_t k_last, const std::uint32_t* owner,
+                                             const std::uint32_t* partner,
+                                             const GrainShape* shape, const GrainMotion* motion,
+                                             const Vec3* spring, std::uint32_t* touching,
+                                             std::uint32_t& nt, std::uint32_t* apart,
+                                             std::uint32_t& na) {
+  // The partner records a chunk ahead are fetched now: close in memory but spread over more
+  // streams than the hardware prefetcher follows.
+  const std::uint32_t k_ahead = std::min(k + ahead, k_last);
+  const std::uint32_t j_ahead = partner[k_ahead];
+  __builtin_prefetch(&shape[j_ahead]);
+  __builtin_prefetch(&motion[j_ahead]);
+  __builtin_prefetch(&spring[k_ahead]);
+  const GrainShape& gi = shape[owner[k]];
+  const GrainShape& gj = shape[partner[k]];
+  const double rsum = gi.r + gj.r;
+  const bool touch = norm2(Vec3{gi.x, gi.y, gi.z} - Vec3{gj.x, gj.y, gj.z}) < rsum * rsum;
+  // Written unconditionally and kept by advancing a count: whether a pair touches is close to
+  // random, and a branch on it costs a misprediction about every other pair.
+  touching[nt] = k;
+  apart[na] = k;
+  nt += touch;
+  na += !touch;
 }
 
 #ifdef INTRUDE_GATHER_AVX512
@@ -141,6 +169,51 @@ INTRUDE_AVX512 void gather8_avx512(HertzBatch& b, std::size_t s, const std::uint
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.partner + s),
                       _mm256_loadu_si256(reinterpret_cast<const __m256i*>(j)));
 }
+
+INTRUDE_AVX512 void split_avx512(std::uint32_t kb, std::uint32_t ke, std::uint32_t ahead,
+                                 std::uint32_t k_last, const std::uint32_t* owner,
+                                 const std::uint32_t* partner, const GrainShape* shape,
+                                 const GrainMotion* motion, const Vec3* spring,
+                                 std::uint32_t* touching, std::uint32_t& nt,
+                                 std::uint32_t* apart, std::uint32_t& na) {
+  std::uint32_t k = kb;
+  for (; k + 8 <= ke; k += 8) {
+    for (std::uint32_t q = 0; q < 8; ++q) {
+      const std::uint32_t j_ahead = partner[std::min(k + q + ahead, k_last)];
+      __builtin_prefetch(&shape[j_ahead]);
+      __builtin_prefetch(&motion[j_ahead]);
+    }
+    const Vec3* s_ahead = &spring[std::min(k + ahead, k_last)];
+    __builtin_prefetch(s_ahead);
+    __builtin_prefetch(reinterpret_cast<const char*>(s_ahead) + 64);
+    __builtin_prefetch(reinterpret_cast<const char*>(s_ahead) + 128);
+    __m512d rows[8], cols[8];
+    for (std::uint32_t q = 0; q < 8; ++q)
+      rows[q] = _mm512_insertf64x4(
+          _mm512_castpd256_pd512(_mm256_load_pd(&shape[owner[k + q]].x)),
+          _mm256_load_pd(&shape[partner[k + q]].x), 1);
+    transpose8(rows, cols);
+    const __m512d dx = _mm512_sub_pd(cols[0], cols[4]);
+    const __m512d dy = _mm512_sub_pd(cols[1], cols[5]);
+    const __m512d dz = _mm512_sub_pd(cols[2], cols[6]);
+    const __m512d rsum = _mm512_add_pd(cols[3], cols[7]);
+    // (dx dx + dy dy) + dz dz, as norm2, against rsum rsum; no fused multiply-adds.
+    const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                     _mm512_mul_pd(dz, dz));
+    const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rsum, rsum), _CMP_LT_OQ);
+    const __m256i ks = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)),
+                                        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(touching + nt),
+                        _mm256_maskz_compress_epi32(touch, ks));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(apart + na),
+                        _mm256_maskz_compress_epi32(static_cast<__mmask8>(~touch), ks));
+    const auto t = static_cast<std::uint32_t>(__builtin_popcount(touch));
+    nt += t;
+    na += 8 - t;
+  }
+  for (; k < ke; ++k)
+    split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touching, nt, apart, na);
+}
 #endif
 
 }  // namespace
@@ -148,6 +221,23 @@ INTRUDE_AVX512 void gather8_avx512(HertzBatch& b, std::size_t s, const std::uint
 #ifdef INTRUDE_GATHER_AVX512
 #pragma GCC diagnostic pop
 #endif
+
+void split_candidates(bool vector, std::uint32_t kb, std::uint32_t ke, std::uint32_t ahead,
+                      std::uint32_t k_last,
+                      const std::uint32_t* owner, const std::uint32_t* partner,
+                      const GrainShape* shape, const GrainMotion* motion, const Vec3* spring,
+                      std::uint32_t* touching, std::uint32_t& nt, std::uint32_t* apart,
+                      std::uint32_t& na) {
+#ifdef INTRUDE_GATHER_AVX512
+  if (vector && batch_gather8_available()) {
+    split_avx512(kb, ke, ahead, k_last, owner, partner, shape, motion, spring, touching, nt,
+                 apart, na);
+    return;
+  }
+#endif
+  for (std::uint32_t k = kb; k < ke; ++k)
+    split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touching, nt, apart, na);
+}
 
 bool batch_gather8_available() {
 #ifdef INTRUDE_GATHER_AVX512

@@ -384,7 +384,7 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
       // With the vector gather, touching pairs are taken eight at a time; fewer than eight left
       // at the end of a chunk wait at the front of `touching` for the next one (the contacts
       // keep their list order, so the results do not change).
-      std::uint32_t touching[kChunk + 8], apart[kChunk];
+      std::uint32_t touching[kChunk + 16], apart[kChunk + 8];  // 8 of room for split_candidates
       std::uint32_t pending = 0;
       const auto gather_one = [&](std::uint32_t k) {
         if (batch.size == HertzBatch::kCapacity) flush(batch, b1);
@@ -418,24 +418,8 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
       for (std::uint32_t kb = k_begin; kb < k_end; kb += kChunk) {
         const std::uint32_t ke = std::min(kb + kChunk, k_end);
         std::uint32_t nt = pending, na = 0;
-        for (std::uint32_t k = kb; k < ke; ++k) {
-          // The partner records a chunk ahead are fetched now: close in memory but spread
-          // over more streams than the hardware prefetcher follows.
-          const std::uint32_t k_ahead = std::min(k + kChunk, k_end - 1);
-          const std::uint32_t ahead = partner[k_ahead];
-          __builtin_prefetch(&shape[ahead]);
-          __builtin_prefetch(&motion[ahead]);
-          __builtin_prefetch(&spring[k_ahead]);
-          const GrainShape& gi = shape[owner[k]];
-          const GrainShape& gj = shape[partner[k]];
-          const double rsum = gi.r + gj.r;
-          const bool touch =
-              norm2(Vec3{gi.x, gi.y, gi.z} - Vec3{gj.x, gj.y, gj.z}) < rsum * rsum;
-          touching[nt] = k;
-          apart[na] = k;
-          nt += touch;
-          na += !touch;
-        }
+        split_candidates(settings.vector_gather, kb, ke, kChunk, k_end - 1, owner, partner,
+                         shape, motion, spring, touching, nt, apart, na);
         // A pair apart now and at the last pass has a zero spring and zero entries already:
         // only pairs that have just separated are cleared (writing zeros over zeros into the
         // scattered reverse entries cost a quarter of the stage).
