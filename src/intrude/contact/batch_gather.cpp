@@ -104,6 +104,17 @@ INTRUDE_AVX512 inline void transpose8(const __m512d r[8], __m512d c[8]) {
   c[7] = _mm512_shuffle_f64x2(v[5], v[7], 0xDD);
 }
 
+// Columns x_i, y_i, z_i, r_i, x_j, y_j, z_j, r_j of the eight pairs (i[q], j[q]): row q is
+// [x y z r of i | x y z r of j], transposed.
+INTRUDE_AVX512 inline void shape_columns(const GrainShape* shape, const std::uint32_t* i,
+                                         const std::uint32_t* j, __m512d cols[8]) {
+  __m512d rows[8];
+  for (int q = 0; q < 8; ++q)
+    rows[q] = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(&shape[i[q]].x)),
+                                 _mm256_load_pd(&shape[j[q]].x), 1);
+  transpose8(rows, cols);
+}
+
 // [spring a, 0 | spring c, 0]: three doubles each (nothing is read past the end of the array).
 INTRUDE_AVX512 inline __m256d one_spring(const Vec3* spring, std::uint32_t a) {
   // x, y as one 16-byte load and z as one 8-byte load: loads that cover exactly the spring, so
@@ -125,11 +136,7 @@ INTRUDE_AVX512 void gather8_avx512(HertzBatch& b, std::size_t s, const std::uint
     j[q] = partner[pair[q]];
   }
   __m512d rows[8], cols[8];
-  // Shapes: row q = [x y z r of i | x y z r of j].
-  for (int q = 0; q < 8; ++q)
-    rows[q] = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(&shape[i[q]].x)),
-                                 _mm256_load_pd(&shape[j[q]].x), 1);
-  transpose8(rows, cols);
+  shape_columns(shape, i, j, cols);
   _mm512_storeu_pd(b.dx + s, _mm512_sub_pd(cols[0], cols[4]));
   _mm512_storeu_pd(b.dy + s, _mm512_sub_pd(cols[1], cols[5]));
   _mm512_storeu_pd(b.dz + s, _mm512_sub_pd(cols[2], cols[6]));
@@ -187,12 +194,8 @@ INTRUDE_AVX512 void split_avx512(std::uint32_t kb, std::uint32_t ke, std::uint32
     __builtin_prefetch(s_ahead);
     __builtin_prefetch(reinterpret_cast<const char*>(s_ahead) + 64);
     __builtin_prefetch(reinterpret_cast<const char*>(s_ahead) + 128);
-    __m512d rows[8], cols[8];
-    for (std::uint32_t q = 0; q < 8; ++q)
-      rows[q] = _mm512_insertf64x4(
-          _mm512_castpd256_pd512(_mm256_load_pd(&shape[owner[k + q]].x)),
-          _mm256_load_pd(&shape[partner[k + q]].x), 1);
-    transpose8(rows, cols);
+    __m512d cols[8];
+    shape_columns(shape, owner + k, partner + k, cols);
     const __m512d dx = _mm512_sub_pd(cols[0], cols[4]);
     const __m512d dy = _mm512_sub_pd(cols[1], cols[5]);
     const __m512d dz = _mm512_sub_pd(cols[2], cols[6]);
