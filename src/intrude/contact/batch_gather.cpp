@@ -29,24 +29,8 @@ namespace {
 void gather8_scalar(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
                     const std::uint32_t* owner, const std::uint32_t* partner,
                     const GrainShape* shape, const GrainMotion* motion, const Vec3* spring) {
-  for (std::size_t q = 0; q < 8; ++q, ++s) {
-    const std::uint32_t k = pair[q], i = owner[k], j = partner[k];
-    const GrainShape& gi = shape[i];
-    const GrainShape& gj = shape[j];
-    const GrainMotion& mi = motion[i];
-    const GrainMotion& mj = motion[j];
-    b.dx[s] = gi.x - gj.x, b.dy[s] = gi.y - gj.y, b.dz[s] = gi.z - gj.z;
-    b.ri[s] = gi.r, b.rj[s] = gj.r, b.mi[s] = mi.mass, b.mj[s] = mj.mass;
-    b.rvx[s] = mi.velocity.x - mj.velocity.x;
-    b.rvy[s] = mi.velocity.y - mj.velocity.y;
-    b.rvz[s] = mi.velocity.z - mj.velocity.z;
-    b.wix[s] = mi.angular_velocity.x, b.wiy[s] = mi.angular_velocity.y;
-    b.wiz[s] = mi.angular_velocity.z;
-    b.wjx[s] = mj.angular_velocity.x, b.wjy[s] = mj.angular_velocity.y;
-    b.wjz[s] = mj.angular_velocity.z;
-    b.sx[s] = spring[k].x, b.sy[s] = spring[k].y, b.sz[s] = spring[k].z;
-    b.owner[s] = i, b.pair[s] = k, b.partner[s] = j;
-  }
+  for (std::size_t q = 0; q < 8; ++q)
+    batch_gather1(b, s + q, pair[q], owner, partner, shape, motion, spring);
 }
 
 // One candidate of split_candidates.

@@ -22,6 +22,29 @@ struct alignas(64) GrainMotion {
   std::uint32_t material;
 };
 
+// Lane s of `b` from pair k, one value at a time: geometry, velocities, masses, spring and the
+// bookkeeping indices (not the material lanes). What batch_gather8 does for eight pairs.
+inline void batch_gather1(HertzBatch& b, std::size_t s, std::uint32_t k,
+                          const std::uint32_t* owner, const std::uint32_t* partner,
+                          const GrainShape* shape, const GrainMotion* motion, const Vec3* spring) {
+  const std::uint32_t i = owner[k], j = partner[k];
+  const GrainShape& gi = shape[i];
+  const GrainShape& gj = shape[j];
+  const GrainMotion& mi = motion[i];
+  const GrainMotion& mj = motion[j];
+  b.dx[s] = gi.x - gj.x, b.dy[s] = gi.y - gj.y, b.dz[s] = gi.z - gj.z;
+  b.ri[s] = gi.r, b.rj[s] = gj.r, b.mi[s] = mi.mass, b.mj[s] = mj.mass;
+  b.rvx[s] = mi.velocity.x - mj.velocity.x;
+  b.rvy[s] = mi.velocity.y - mj.velocity.y;
+  b.rvz[s] = mi.velocity.z - mj.velocity.z;
+  b.wix[s] = mi.angular_velocity.x, b.wiy[s] = mi.angular_velocity.y;
+  b.wiz[s] = mi.angular_velocity.z;
+  b.wjx[s] = mj.angular_velocity.x, b.wjy[s] = mj.angular_velocity.y;
+  b.wjz[s] = mj.angular_velocity.z;
+  b.sx[s] = spring[k].x, b.sy[s] = spring[k].y, b.sz[s] = spring[k].z;
+  b.owner[s] = i, b.pair[s] = k, b.partner[s] = j;
+}
+
 // True when this CPU runs gather8 (AVX-512 F and VL), checked once.
 bool batch_gather8_available();
 

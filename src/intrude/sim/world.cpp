@@ -388,32 +388,15 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
       std::uint32_t pending = 0;
       const auto gather_one = [&](std::uint32_t k) {
         if (batch.size == HertzBatch::kCapacity) flush(batch, b1);
-        const std::uint32_t i = owner[k], j = partner[k];
         touched_[k] = 1;
         const std::size_t s = batch.size++;
-        const GrainShape& gi = shape[i];
-        const GrainMotion& mi = motion[i];
-        const GrainShape& gj = shape[j];
-        const GrainMotion& mj = motion[j];
-        const Vec3 d = Vec3{gi.x, gi.y, gi.z} - Vec3{gj.x, gj.y, gj.z};
-        const Vec3 rv = mi.velocity - mj.velocity;
-        batch.dx[s] = d.x, batch.dy[s] = d.y, batch.dz[s] = d.z;
-        batch.ri[s] = gi.r, batch.rj[s] = gj.r, batch.mi[s] = mi.mass, batch.mj[s] = mj.mass;
-        batch.rvx[s] = rv.x, batch.rvy[s] = rv.y, batch.rvz[s] = rv.z;
-        batch.wix[s] = mi.angular_velocity.x, batch.wiy[s] = mi.angular_velocity.y;
-        batch.wiz[s] = mi.angular_velocity.z;
-        batch.wjx[s] = mj.angular_velocity.x, batch.wjy[s] = mj.angular_velocity.y;
-        batch.wjz[s] = mj.angular_velocity.z;
+        batch_gather1(batch, s, k, owner, partner, shape, motion, spring);
         if (!uniform) {
-          const PairParams& pp = materials.pair(mi.material, mj.material);
+          const PairParams& pp =
+              materials.pair(motion[owner[k]].material, motion[partner[k]].material);
           batch.youngs[s] = pp.effective_youngs, batch.shear[s] = pp.effective_shear;
           batch.beta[s] = pp.beta, batch.friction[s] = pp.friction;
         }
-        const Vec3& sp = pairs_.spring[k];
-        batch.sx[s] = sp.x, batch.sy[s] = sp.y, batch.sz[s] = sp.z;
-        batch.owner[s] = i;
-        batch.pair[s] = k;
-        batch.partner[s] = j;
       };
       for (std::uint32_t kb = k_begin; kb < k_end; kb += kChunk) {
         const std::uint32_t ke = std::min(kb + kChunk, k_end);
