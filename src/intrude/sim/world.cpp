@@ -419,8 +419,7 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
           for (; q + 8 <= nt; q += 8) {
             if (batch.size + 8 > HertzBatch::kCapacity) flush(batch, b1);
             for (std::uint32_t u = q; u < q + 8; ++u) touched_[touching[u]] = 1;
-            batch_gather8(batch, batch.size, touching + q, owner, partner, shape, motion,
-                          pairs_.spring.data());
+            batch_gather8(batch, batch.size, touching + q, owner, partner, shape, motion, spring);
             batch.size += 8;
           }
           pending = nt - q;
