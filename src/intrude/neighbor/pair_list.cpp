@@ -19,11 +19,12 @@ long PairList::find(std::uint32_t i, std::uint32_t j) const {
 
 namespace {
 
-void build_reverse(PairList& out, std::vector<std::uint32_t>& fill) {
+// n_partners: particles plus images (partners may be images).
+void build_reverse(PairList& out, std::vector<std::uint32_t>& fill, std::size_t n_partners) {
   const std::size_t n = out.particles();
-  out.reverse_offset.assign(n + 1, 0);
+  out.reverse_offset.assign(n_partners + 1, 0);
   for (std::uint32_t j : out.partner) ++out.reverse_offset[j + 1];
-  for (std::size_t k = 0; k < n; ++k) out.reverse_offset[k + 1] += out.reverse_offset[k];
+  for (std::size_t k = 0; k < n_partners; ++k) out.reverse_offset[k + 1] += out.reverse_offset[k];
   out.reverse_pair.resize(out.partner.size());
   fill.assign(out.reverse_offset.begin(), out.reverse_offset.end() - 1);
   // Pairs are visited in ascending index order, so each particle's reverse entries ascend.
@@ -54,8 +55,10 @@ void fill_reverse_slots(PairList& list) {
 
 void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
                      const std::vector<double>& radius, double skin, PairList& out,
-                     PairListScratch& scratch) {
-  const std::size_t n = position.size();
+                     PairListScratch& scratch, const PeriodicImages* images) {
+  const std::size_t n_all = position.size();
+  const std::size_t n = images ? n_all - images->size() : n_all;  // grains: only they own pairs
+  const std::uint32_t* const image_owner = images ? images->owner.data() : nullptr;
   const auto& start = grid.cell_start();
   const auto& cells = grid.cell_particles();
   const int nthreads = n >= 512 ? omp_get_max_threads() : 1;  // small scenes: no fork/join
@@ -100,8 +103,10 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
           for (std::uint32_t s = s0; s < s1; ++s) {
             const std::uint32_t j = cells[s];
             const double reach = ri + radius[j];
+            // An image stands for its owner (j >= n only with images).
+            const std::uint32_t pj = j < n ? j : image_owner[j - n];
             local[m] = j;
-            m += static_cast<std::size_t>((j > i) & (norm2(position[j] - xi) < reach * reach));
+            m += static_cast<std::size_t>((pj > i) & (norm2(position[j] - xi) < reach * reach));
           }
         }
       }
@@ -129,7 +134,7 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
     pos += c.size();
   }
   out.spring.assign(out.partner.size(), Vec3{});
-  build_reverse(out, scratch.fill);
+  build_reverse(out, scratch.fill, n_all);
 }
 
 void build_pair_list_brute_force(const std::vector<Vec3>& position,
@@ -147,20 +152,33 @@ void build_pair_list_brute_force(const std::vector<Vec3>& position,
   }
   out.spring.assign(out.partner.size(), Vec3{});
   std::vector<std::uint32_t> fill;
-  build_reverse(out, fill);
+  build_reverse(out, fill, n);
 }
 
 void transfer_springs(const PairList& old, const std::vector<std::uint32_t>& old_of_new,
-                      PairList& fresh) {
+                      PairList& fresh, const PeriodicImages* old_images,
+                      const PeriodicImages* fresh_images) {
   if (old.pairs() == 0) return;
   const std::size_t n = fresh.particles();
+  const std::size_t n_old = old.particles();
+  const bool periodic = old_images || fresh_images;
+  // Pair (a, b) of grains, a < b, in the old list: b itself or one of its images.
+  const auto find_old = [&](std::uint32_t a, std::uint32_t b) -> long {
+    if (!periodic) return old.find(a, b);
+    for (std::uint32_t k = old.offset[a]; k < old.offset[a + 1]; ++k) {
+      const std::uint32_t j = old.partner[k];
+      if ((j < n_old || !old_images ? j : old_images->owner[j - n_old]) == b) return static_cast<long>(k);
+    }
+    return -1;
+  };
 #pragma omp parallel for schedule(static) if (n >= 512)
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t oi = old_of_new.empty() ? static_cast<std::uint32_t>(i) : old_of_new[i];
     for (std::uint32_t k = fresh.offset[i]; k < fresh.offset[i + 1]; ++k) {
-      const std::uint32_t j = fresh.partner[k];
+      std::uint32_t j = fresh.partner[k];
+      if (j >= n) j = fresh_images->owner[j - n];
       const std::uint32_t oj = old_of_new.empty() ? j : old_of_new[j];
-      const long ok = oi < oj ? old.find(oi, oj) : old.find(oj, oi);
+      const long ok = oi < oj ? find_old(oi, oj) : find_old(oj, oi);
       if (ok < 0) continue;
       // The spring is a vector in the world frame: the pair's orientation (i->j) is what the
       // sign refers to. If the slot order flipped, the pair's "i" is the other particle now.

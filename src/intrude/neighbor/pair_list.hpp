@@ -8,6 +8,7 @@
 
 #include "intrude/core/vec3.hpp"
 #include "intrude/neighbor/cell_grid.hpp"
+#include "intrude/neighbor/periodic_images.hpp"
 
 namespace intrude {
 
@@ -15,7 +16,8 @@ struct PairList {
   std::vector<std::uint32_t> offset;   // size N+1: pairs of i are [offset[i], offset[i+1])
   std::vector<std::uint32_t> partner;  // j > i, ascending within each i
   std::vector<Vec3> spring;            // tangential spring per pair, m (zero when not touching)
-  std::vector<std::uint32_t> reverse_offset;  // size N+1: entries where particle is the partner
+  // size N+1 (N + images + 1 with periodic images): entries where the particle is the partner
+  std::vector<std::uint32_t> reverse_offset;
   std::vector<std::uint32_t> reverse_pair;    // pair indices, ascending
   std::vector<std::uint32_t> reverse_slot;    // inverse of reverse_pair: pair k is entry reverse_slot[k]
 
@@ -51,9 +53,13 @@ struct PairListScratch {
 // Builds the list from a grid built over the same positions; cell size >= 2 r_max + skin.
 // Springs are zero. Every array of `out` is overwritten; their capacities are reused and grown
 // with 25 % slack (World passes in the list before last: fresh pages are slow, see rebuild).
+// With `images`, position and radius hold the grains followed by their images (image g at
+// index n + g copies grain images->owner[g]): only grains own pairs, and grain i pairs with an
+// image of grain j only when j > i, so that each pair of grains is listed once (the period
+// must exceed twice the reach, then a pair has one image within reach at most).
 void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
                      const std::vector<double>& radius, double skin, PairList& out,
-                     PairListScratch& scratch);
+                     PairListScratch& scratch, const PeriodicImages* images = nullptr);
 inline void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
                             const std::vector<double>& radius, double skin, PairList& out) {
   PairListScratch scratch;
@@ -69,7 +75,10 @@ void build_pair_list_brute_force(const std::vector<Vec3>& position,
 
 // Copies springs from `old` into `fresh`, matching pairs by identity. old_of_new[k] is the slot
 // the particle now in slot k had when `old` was built (identity if nothing was reordered).
+// With periodic images, the images each list was built with: a partner that is an image
+// stands for its owner (a pair keeps its spring when it crosses a face).
 void transfer_springs(const PairList& old, const std::vector<std::uint32_t>& old_of_new,
-                      PairList& fresh);
+                      PairList& fresh, const PeriodicImages* old_images = nullptr,
+                      const PeriodicImages* fresh_images = nullptr);
 
 }  // namespace intrude

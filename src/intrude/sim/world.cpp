@@ -115,6 +115,27 @@ void World::finish_step() {
   times_.integrate += seconds_since(t0);
 }
 
+bool World::set_spring(std::uint32_t i, std::uint32_t j, const Vec3& spring) {
+  if (i == j) return false;
+  const std::uint32_t a = std::min(i, j), b = std::max(i, j);
+  const std::size_t n = particles.size();
+  if (b >= n || a + 1 >= pairs_.offset.size()) return false;
+  for (std::uint32_t k = pairs_.offset[a]; k < pairs_.offset[a + 1]; ++k) {
+    const std::uint32_t p = pairs_.partner[k];
+    if ((p < n ? p : images_.owner[p - n]) != b) continue;
+    pairs_.spring[k] = i < j ? spring : -spring;
+    return true;
+  }
+  return false;
+}
+
+bool World::set_boundary_spring(std::uint32_t p, std::uint32_t b, const Vec3& spring) {
+  const long e = boundary_.find(p, b);
+  if (e < 0) return false;
+  boundary_.spring[static_cast<std::size_t>(e)] = spring;
+  return true;
+}
+
 void World::require_finished(const char* what) const {
   if (kick_pending_)
     throw std::logic_error(std::string("World::") + what +
@@ -136,8 +157,18 @@ void World::pack(std::size_t i) {
 }
 
 void World::size_records() {
-  shape_.resize(particles.size());
-  motion_.resize(particles.size());
+  shape_.resize(particles.size() + images_.size());
+  motion_.resize(particles.size() + images_.size());
+}
+
+void World::pack_images() {
+  const std::size_t n = particles.size();
+  for (std::size_t g = 0; g < images_.size(); ++g) {
+    const std::uint32_t o = images_.owner[g];
+    const Vec3 x = particles.position[o] + images_.shift[g];
+    shape_[n + g] = {x.x, x.y, x.z, shape_[o].r};
+    motion_[n + g] = motion_[o];
+  }
 }
 
 // The first half kick and the drift in one pass, which also packs the partner records for the
@@ -176,6 +207,7 @@ double World::kick_drift_pack(double half_dt, double dt) {
     return m2;
   };
   max2 = kick_pending_ ? pass(std::true_type{}) : pass(std::false_type{});
+  pack_images();
   packed_ = true;
   return max2;
 }
@@ -186,6 +218,17 @@ void World::rebuild() {
   double rmax = 0.0;
   for (double r : particles.radius) rmax = std::max(rmax, r);
   const double cell = 2.0 * rmax + settings.skin;
+  const bool periodic = is_periodic(settings.period);
+  if (periodic) {
+    const double per[3] = {settings.period.x, settings.period.y, settings.period.z};
+    for (int a = 0; a < 3; ++a)
+      if (per[a] > 0.0 && per[a] <= 2.0 * cell)
+        throw std::invalid_argument(
+            "world period along " + std::string(1, "xyz"[a]) + " = " + std::to_string(per[a]) +
+            " m: must exceed twice the interaction range 2 r_max + skin = " +
+            std::to_string(cell) + " m");
+    wrap_positions(particles.position, settings.period);
+  }
   grid_.build(particles.position, cell);
 
   std::vector<std::uint32_t> old_of_new;
@@ -205,9 +248,23 @@ void World::rebuild() {
   // recycles freed arrays; it was not slower there this time.) The spare doubles the list's
   // memory between rebuilds, not its peak: old and new list coexist during every rebuild.
   PairList fresh = std::move(spare_pairs_);
-  build_pair_list(grid_, particles.position, particles.radius, settings.skin, fresh,
-                  pair_scratch_);
-  transfer_springs(pairs_, old_of_new, fresh);
+  if (periodic) {
+    // The grains, then their images near the faces: one grid and one list over both.
+    PeriodicImages fresh_images;
+    build_images(particles.position, settings.period, cell, fresh_images);
+    append_images(particles.position, fresh_images, position_images_);
+    radius_images_ = particles.radius;
+    for (std::uint32_t o : fresh_images.owner) radius_images_.push_back(particles.radius[o]);
+    grid_.build(position_images_, cell);
+    build_pair_list(grid_, position_images_, radius_images_, settings.skin, fresh, pair_scratch_,
+                    &fresh_images);
+    transfer_springs(pairs_, old_of_new, fresh, &images_, &fresh_images);
+    images_ = std::move(fresh_images);
+  } else {
+    build_pair_list(grid_, particles.position, particles.radius, settings.skin, fresh,
+                    pair_scratch_);
+    transfer_springs(pairs_, old_of_new, fresh);
+  }
   spare_pairs_ = std::move(pairs_);
   pairs_ = std::move(fresh);
 
@@ -349,6 +406,7 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
     size_records();
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) pack(i);
+    pack_images();
   }
   packed_ = false;  // consumed: anything may change the particles before the next step
 #pragma omp parallel if (n >= kParallelMin)
@@ -481,6 +539,7 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
   const auto& inv_inertia = particles.inv_inertia;
   auto& vel = particles.velocity;
   auto& ang = particles.angular_velocity;
+  const bool has_images = !images_.owner.empty();
   // Over the blocks of the contact loop (the same particles per thread as there), in two
   // loops: the additions, then the kick, branch-free over the whole block.
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
@@ -491,11 +550,21 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
       const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
       const std::uint32_t e0 = boundary_offset_[i], e1 = boundary_offset_[i + 1];
       const bool cross = r0 != r1 && pairs_.reverse_pair[r0] < own_block_pairs;
-      if (cross || e0 != e1) {
+      // Periodic worlds: the pairs whose partner is one of i's images (always kept apart in
+      // pass 1), image after image in the order of their reverse lists.
+      const std::uint32_t g0 = has_images ? images_.offset[i] : 0;
+      const std::uint32_t g1 = has_images ? images_.offset[i + 1] : 0;
+      if (cross || e0 != e1 || g0 != g1) {
         Vec3 f = force[i];
         Vec3 t = torque[i];
         if (cross)
           for (std::uint32_t r = r0; r < r1 && pairs_.reverse_pair[r] < own_block_pairs; ++r) {
+            f -= cross_force_[r];
+            t += cross_torque_j_[r];
+          }
+        for (std::uint32_t g = g0; g < g1; ++g)
+          for (std::uint32_t r = pairs_.reverse_offset[n + g]; r < pairs_.reverse_offset[n + g + 1];
+               ++r) {
             f -= cross_force_[r];
             t += cross_torque_j_[r];
           }
@@ -553,6 +622,8 @@ std::size_t World::memory_bytes() const {
        bytes_of(boundary_body_torque_);
   b += bytes_of(grid_.cell_start()) + bytes_of(grid_.cell_particles()) + bytes_of(grid_.particle_cell());
   b += bytes_of(batches_) + bytes_of(shape_) + bytes_of(motion_);
+  b += bytes_of(images_.owner) + bytes_of(images_.shift) + bytes_of(images_.offset) +
+       bytes_of(position_images_) + bytes_of(radius_images_);
   return b;
 }
 
@@ -604,6 +675,8 @@ std::uint64_t World::state_checksum() const {
 
 void World::save(std::ostream& out) const {
   require_finished("save");
+  if (is_periodic(settings.period))
+    throw std::logic_error("World::save: periodic worlds are not checkpointed");
   put(out, kCheckpointMagic);
   put(out, time_);
   put(out, steps_);
@@ -657,6 +730,8 @@ void World::save(std::ostream& out) const {
 }
 
 void World::load(std::istream& in) {
+  if (is_periodic(settings.period))
+    throw std::logic_error("World::load: periodic worlds are not checkpointed");
   kick_pending_ = false;  // the loaded state is a finished step
   std::uint64_t magic = 0;
   get(in, magic);

@@ -16,6 +16,7 @@
 #include "intrude/core/particles.hpp"
 #include "intrude/neighbor/cell_grid.hpp"
 #include "intrude/neighbor/pair_list.hpp"
+#include "intrude/neighbor/periodic_images.hpp"
 
 namespace intrude {
 
@@ -28,6 +29,11 @@ struct WorldSettings {
   // when the CPU has AVX-512 and all grains share a material. Results are the same either way
   // (bit for bit); off is for tests and measurements.
   bool vector_gather = true;
+  // Periodic box [0, period) along each direction with a component > 0 (0: not periodic),
+  // by images of the grains near its faces (neighbor/periodic_images.hpp). A period must be
+  // more than twice the interaction range 2 r_max + skin. Periodic worlds are not
+  // checkpointed (save/load refuse them).
+  Vec3 period{};
 };
 
 // Wall-clock seconds spent per stage, accumulated (the LIGGGHTS Pair/Neigh/Modify breakdown).
@@ -75,6 +81,15 @@ class World {
   std::uint64_t rebuilds() const { return rebuilds_; }
   const PairList& pair_list() const { return pairs_; }
   const BoundaryList& boundary_list() const { return boundary_; }
+  // The images of a periodic world at the last rebuild (pair partners >= particles.size() are
+  // images: image g is partner particles.size() + g).
+  const PeriodicImages& images() const { return images_; }
+  // Sets the tangential spring of the pair of slots i and j, oriented from i to j (false if
+  // they are not a pair of the current list), or of particle p's contact with body b. For
+  // states assembled from other worlds (bed replication): call setup() afterwards so that the
+  // forces include them.
+  bool set_spring(std::uint32_t i, std::uint32_t j, const Vec3& spring);
+  bool set_boundary_spring(std::uint32_t p, std::uint32_t b, const Vec3& spring);
   const StageTimes& stage_times() const { return times_; }
   // Force on the first particle of pair k (list order) from the last force pass that recorded
   // them (record_pair_forces); zero for pairs that were apart then.
@@ -103,6 +118,7 @@ class World {
   void size_records();  // shape_ and motion_ sized to the particles
   void pack(std::size_t i);  // shape_[i] and motion_[i] from the particle arrays
   void pack(std::size_t i, const Vec3& x, const Vec3& v, const Vec3& w);  // from held values
+  void pack_images();  // the image records from their owners' (after the owners')
   double kick_drift_pack(double half_dt, double dt);
   void require_finished(const char* what) const;
 
@@ -118,6 +134,9 @@ class World {
   PairList pairs_;
   PairList spare_pairs_;  // the list before last: its buffers are reused by the next build
   PairListScratch pair_scratch_;
+  PeriodicImages images_;               // periodic worlds: the images of the current list
+  std::vector<Vec3> position_images_;   // working memory of rebuild: grains, then images
+  std::vector<double> radius_images_;
   BoundaryList boundary_;
   mutable std::vector<std::uint8_t> boundary_flags_;  // working memory of build_boundary_list
   // Particle i's entries in boundary_ are [boundary_offset_[i], boundary_offset_[i + 1]).
