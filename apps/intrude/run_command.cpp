@@ -49,7 +49,9 @@ json bed_json(const BedStats& s) {
           {"packing_fraction", s.packing_fraction},
           {"surface_height_m", s.surface_height},
           {"particles", s.particles},
-          {"stage_times", stage_json(s.stage_times)}};
+          {"stage_times", stage_json(s.stage_times)},
+          {"patch_steps", s.patch_steps},
+          {"patch_particles", s.patch_particles}};
 }
 
 BedStats bed_from_json(const json& j) {
@@ -61,6 +63,8 @@ BedStats bed_from_json(const json& j) {
   s.packing_fraction = j.at("packing_fraction").get<double>();
   s.surface_height = j.at("surface_height_m").get<double>();
   s.particles = j.at("particles").get<std::size_t>();
+  s.patch_steps = j.value("patch_steps", std::uint64_t{0});  // beds cached before replication
+  s.patch_particles = j.value("patch_particles", std::size_t{0});
   return s;
 }
 
@@ -93,7 +97,7 @@ class Throttle {
   std::chrono::steady_clock::time_point last_;
 };
 
-constexpr std::uint64_t kBedPartialMagic = 0x31304c5452415042ull;    // "BPARTL01"
+constexpr std::uint64_t kBedPartialMagic = 0x32304c5452415042ull;    // "BPARTL02"
 constexpr std::uint64_t kIntrusionMagic = 0x31304b43524e5449ull;     // "ITNRCK01"
 
 // Prepares a bed, resuming from `partial` if it holds a checkpoint of the same config, and

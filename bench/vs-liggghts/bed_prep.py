@@ -4,7 +4,7 @@ and whether the beds are equivalent (packing fraction away from the walls, distr
 normal contact forces at rest). Writes bench/results/DATE-bed-prep[-TAG].md.
 
   /usr/bin/python3 bench/vs-liggghts/bed_prep.py [--case large] [--methods deposit,compact]
-        [--compact 0.55] [--cores 2] [--out /tmp/intrude-bed-prep]
+        [--compact 0.55] [--replicate 3,3] [--cores 2] [--out /tmp/intrude-bed-prep]
         [--intrude build/apps/intrude/intrude] [--tag T]
 
 Cases: "quick" (examples/quick.toml: 6 mm grains, 12 x 10 cm filled to 8 cm, ~5100 grains) and
@@ -16,7 +16,9 @@ Cases: "quick" (examples/quick.toml: 6 mm grains, 12 x 10 cm filled to 8 cm, ~51
   geometrically under the bed's weight, then settled: nothing falls);
   compact: bed.compact_packing_fraction = --compact (the inserted column is compacted
   geometrically, without overlaps, before it is poured: grains fall ~1-2 cm instead of ~10 cm);
-  plain: the uncompacted insertion column (the default of the reduced sweeps), for reference.
+  plain: the uncompacted insertion column (the default of the reduced sweeps), for reference;
+  replicate: bed.replicate = --replicate with the compacted column (a periodic patch of 1/(x*y)
+  of the container is poured, copied over the container, cut at the walls and settled there).
 - LIGGGHTS: pour_liggghts.py --like the intrude run (same grains, box, materials, time step;
   loose jittered lattice at packing fraction 0.30 with small random velocities, the usual
   pour-and-settle deck) stopped by the same criterion: intrude stops when the mean kinetic
@@ -71,7 +73,7 @@ def cpu_model():
 
 
 VARIANTS = {"deposit": "intrude, deposited", "compact": "intrude, compacted column",
-            "plain": "intrude, plain column"}
+            "plain": "intrude, plain column", "replicate": "intrude, replicated patch"}
 
 
 def intrude_bed(args, case, out, variant):
@@ -79,8 +81,10 @@ def intrude_bed(args, case, out, variant):
     sets = list(CASES[case]["sets"]) + [
         f"run.threads={args.cores}", "intruders.depth=0.002",
         f"bed.cache_dir={out / 'cache'}", f"bed.seed={args.seed}"]
-    if variant == "compact":
+    if variant in ("compact", "replicate"):
         sets.append(f"bed.compact_packing_fraction={args.compact}")
+    if variant == "replicate":
+        sets.append(f"bed.replicate=[{args.replicate}]")
     elif variant == "deposit":
         sets.append("bed.method=deposit")
     run_dir = out / f"intrude-{variant}"
@@ -184,9 +188,14 @@ def main(argv=None):
     ap.add_argument("--compact", type=float, default=0.55, help="bed.compact_packing_fraction (0.55)")
     ap.add_argument("--cores", type=int, default=2, help="intrude threads and LIGGGHTS ranks (2)")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--replicate", default="3,3",
+                    help="tiles per side of the replicate method's periodic patch (3,3)")
     ap.add_argument("--methods", default="deposit,compact",
                     help="intrude's preparations, comma-separated: deposit (bed.method = deposit), "
-                         "compact (compacted column), plain (uncompacted column); default deposit,compact")
+                         "compact (compacted column), plain (uncompacted column), replicate (a "
+                         "compacted column poured as a periodic patch of 1/(x*y) of the container, "
+                         "copied over it, cut at the walls and settled: bed.replicate); default "
+                         "deposit,compact")
     ap.add_argument("--out", type=Path, default=Path("/tmp/intrude-bed-prep"))
     ap.add_argument("--intrude", default=str(REPO / "build" / "apps" / "intrude" / "intrude"))
     ap.add_argument("--results", type=Path, default=REPO / "bench" / "results")
@@ -213,7 +222,10 @@ def main(argv=None):
         d = float(cfg["particles"]["diameter"])
         phi, surf = measure_bed(x, y, z, r, lx, ly, d)
         mean, contacts, c, p = intrude_pdf(rd)
-        rows[name] = dict(particles=bed["particles"], steps=bed["steps"], sim_time=bed["simulated_time_s"],
+        steps = bed["steps"]
+        if bed.get("patch_steps"):
+            steps = f"{bed['patch_steps']} on a patch of {bed['patch_particles']} + {bed['steps']}"
+        rows[name] = dict(particles=bed["particles"], steps=steps, sim_time=bed["simulated_time_s"],
                           wall=bed["wall_time_s"], phi=phi, phi_intrude=bed["packing_fraction"], surface=surf,
                           mean_fn=mean, contacts=contacts, centers=c.tolist(), density=p.tolist(), run_dir=str(rd))
         ratio, interval = cfg["bed"]["settle_energy_ratio"], cfg["bed"]["settle_check_interval"]

@@ -73,6 +73,13 @@ TEST(Config, BedCacheKeyDependsOnlyOnBedParameters) {
   // So does depositing; "pour", the default, keeps the old keys.
   EXPECT_NE(bed_cache_key(a), bed_cache_key(parse_run_config("", "t", {"bed.method=deposit"})));
   EXPECT_EQ(bed_cache_key(a), bed_cache_key(parse_run_config("", "t", {"bed.method=pour"})));
+  // A replicated bed is another bed; [1, 1] is the plain pour.
+  const RunConfig rep = parse_run_config("", "t", {"bed.replicate=[3, 2]"});
+  EXPECT_EQ(rep.bed.replicate_x, 3);
+  EXPECT_EQ(rep.bed.replicate_y, 2);
+  EXPECT_NE(bed_cache_key(a), bed_cache_key(rep));
+  EXPECT_EQ(bed_cache_key(a), bed_cache_key(parse_run_config("", "t", {"bed.replicate=[1, 1]"})));
+  EXPECT_EQ(config_to_json(parse_run_config(config_to_toml(rep), "resolved")), config_to_json(rep));
 }
 
 // Each bad input must fail with a message naming the key and the offending value.
@@ -123,7 +130,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"[bed]\nmethod = \"deposit\"\ncompact_packing_fraction = 0.5\n",
                 "bed.compact_packing_fraction", "0.5"},
         BadCase{"[bed]\nmethod = \"deposit\"\npacking_fraction = 0.62\n", "bed.packing_fraction",
-                "0.62"}),
+                "0.62"},
+        BadCase{"[bed]\nreplicate = [3, 0.5]\n", "bed.replicate", "0.5"},
+        BadCase{"[bed]\nreplicate = 3\n", "bed.replicate", "3"},
+        BadCase{"[bed]\nreplicate = [30, 1]\n", "bed.replicate", "30"},
+        BadCase{"[bed]\nmethod = \"deposit\"\nreplicate = [2, 2]\n", "bed.replicate", "2"}),
     [](const ::testing::TestParamInfo<BadCase>& param_info) {
       std::string name = param_info.param.key;
       for (char& c : name)

@@ -185,6 +185,30 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   if (bed.method == BedMethod::kDeposit && bed.packing_fraction > 0.0)
     fail("bed.packing_fraction", fmt::format("{}", bed.packing_fraction),
          "must be 0 with bed.method = \"deposit\" (densifying is a pour with reduced friction)");
+  if (const toml::node* n = r.get("bed.replicate")) {
+    const toml::array* a = n->as_array();
+    const auto whole = [](const toml::node& v) {
+      return v.is_integer() && v.value<std::int64_t>().value() >= 1 &&
+             v.value<std::int64_t>().value() <= 64;
+    };
+    if (!a || a->size() != 2 || !whole((*a)[0]) || !whole((*a)[1]))
+      fail("bed.replicate", describe(*n),
+           "must be two whole numbers [x, y] in 1..64 (tiles per side; [1, 1]: no replication)");
+    bed.replicate_x = static_cast<int>((*a)[0].value<std::int64_t>().value());
+    bed.replicate_y = static_cast<int>((*a)[1].value<std::int64_t>().value());
+    // A period must exceed twice the interaction range (~2.5 d); 5 d also keeps the patch
+    // wider than the correlations of a random packing.
+    if ((bed.replicate_x > 1 && box.size_x / bed.replicate_x < 5 * dmax) ||
+        (bed.replicate_y > 1 && box.size_y / bed.replicate_y < 5 * dmax))
+      fail("bed.replicate", describe(*n),
+           fmt::format("makes a patch narrower than 5 particle diameters ({} m): container.size "
+                       "[{}, {}] over the tiles must be at least that",
+                       5 * dmax, box.size_x, box.size_y));
+    if (bed.method == BedMethod::kDeposit && bed.replicate_x * bed.replicate_y > 1)
+      fail("bed.replicate", describe(*n),
+           "must be [1, 1] with bed.method = \"deposit\" (a deposit needs no pour to save)");
+  }
+  r.number("bed.replicate_settle_time", bed.replicate_settle_time, non_negative, kNonNegative);
   r.number("bed.settle_energy_ratio", bed.settle_energy_ratio, positive, kPositive);
   r.number("bed.settle_check_interval", bed.settle_check_interval, positive, kPositive);
   r.number("bed.max_settle_time", bed.max_settle_time, positive, kPositive);
@@ -297,6 +321,10 @@ nlohmann::json config_to_json(const RunConfig& c) {
   if (b.compact_packing_fraction > 0.0)
     j["bed"]["compact_packing_fraction"] = b.compact_packing_fraction;
   if (b.method == BedMethod::kDeposit) j["bed"]["method"] = "deposit";
+  if (b.replicate_x * b.replicate_y > 1) {
+    j["bed"]["replicate"] = {b.replicate_x, b.replicate_y};
+    j["bed"]["replicate_settle_time"] = b.replicate_settle_time;
+  }
   j["output"] = {{"snapshots", c.output.snapshots}, {"snapshot_depths", c.output.snapshot_depths}};
   j["run"] = {{"timestep", c.run.timestep},
               {"threads", c.run.threads},

@@ -13,6 +13,7 @@
 
 #include "intrude/neighbor/cell_grid.hpp"
 #include "intrude/neighbor/pair_list.hpp"
+#include "intrude/neighbor/periodic_images.hpp"
 #include "intrude/scene/deposit.hpp"
 #include "intrude/scene/measure.hpp"
 
@@ -90,7 +91,9 @@ void insert_particles(World& world, const RunConfig& cfg, std::uint64_t count) {
   const ParticleSpec& ps = cfg.particles;
   const double lx = cfg.container.size_x, ly = cfg.container.size_y;
   const double rmax = 0.5 * ps.largest_diameter();
-  const double area = (lx - 2 * rmax) * (ly - 2 * rmax);
+  // Periodic directions have no walls: grains anywhere in [0, L), tested against images too.
+  const bool px = world.settings.period.x > 0.0, py = world.settings.period.y > 0.0;
+  const double area = (px ? lx : lx - 2 * rmax) * (py ? ly : ly - 2 * rmax);
   double column = count * ps.mean_volume() / (area * cfg.bed.insertion_packing_fraction);
   std::mt19937_64 rng(cfg.bed.seed);
 
@@ -112,24 +115,36 @@ void insert_particles(World& world, const RunConfig& cfg, std::uint64_t count) {
     Vec3 x;
     while (!ok) {
       for (int attempt = 0; attempt < kAttempts && !ok; ++attempt) {
-        x = {r + (lx - 2 * r) * uniform01(rng), r + (ly - 2 * r) * uniform01(rng),
-             r + column * uniform01(rng)};
-        const long cx = static_cast<long>(x.x / h), cy = static_cast<long>(x.y / h),
-                   cz = static_cast<long>(x.z / h);
+        const double ux = uniform01(rng), uy = uniform01(rng), uz = uniform01(rng);
+        x = {px ? lx * ux : r + (lx - 2 * r) * ux, py ? ly * uy : r + (ly - 2 * r) * uy,
+             r + column * uz};
         ok = true;
-        for (long dz = -1; dz <= 1 && ok; ++dz)
-          for (long dy = -1; dy <= 1 && ok; ++dy)
-            for (long dx = -1; dx <= 1 && ok; ++dx) {
-              const auto it = cells.find(key(cx + dx, cy + dy, cz + dz));
-              if (it == cells.end()) continue;
-              for (std::uint32_t k : it->second) {
-                const double reach = r + placed_r[k];
-                if (norm2(placed[k] - x) < reach * reach) {
-                  ok = false;
-                  break;
+        // The grain and, near a periodic face, its images across it. (An image's cells may be
+        // outside the grid: their keys then name other cells, which costs only extra distance
+        // tests, since no grain is stored outside.)
+        const double sx[2] = {0.0, !px ? 0.0 : x.x < h ? lx : x.x >= lx - h ? -lx : 0.0};
+        const double sy[2] = {0.0, !py ? 0.0 : x.y < h ? ly : x.y >= ly - h ? -ly : 0.0};
+        for (int a = 0; a < 2 && ok; ++a)
+          for (int b = 0; b < 2 && ok; ++b) {
+            if ((a && sx[1] == 0.0) || (b && sy[1] == 0.0)) continue;
+            const Vec3 xc{x.x + sx[a], x.y + sy[b], x.z};
+            const long cx = static_cast<long>(std::floor(xc.x / h)),
+                       cy = static_cast<long>(std::floor(xc.y / h)),
+                       cz = static_cast<long>(xc.z / h);
+            for (long dz = -1; dz <= 1 && ok; ++dz)
+              for (long dy = -1; dy <= 1 && ok; ++dy)
+                for (long dx = -1; dx <= 1 && ok; ++dx) {
+                  const auto it = cells.find(key(cx + dx, cy + dy, cz + dz));
+                  if (it == cells.end()) continue;
+                  for (std::uint32_t k : it->second) {
+                    const double reach = r + placed_r[k];
+                    if (norm2(placed[k] - xc) < reach * reach) {
+                      ok = false;
+                      break;
+                    }
+                  }
                 }
-              }
-            }
+          }
       }
       if (!ok) column *= 1.05;  // too dense for random insertion: make the column taller
     }
@@ -153,8 +168,16 @@ int compact_column(World& world, const RunConfig& cfg, double phi) {
   for (double r : p.radius) rmax = std::max(rmax, r);
   const double d = cfg.particles.smallest_diameter();
   const double tolerance = 1e-6 * d, skin = 0.2 * d;
+  // Periodic directions: no walls there; overlaps across the faces through images.
+  const Vec3 period = world.settings.period;
+  const bool periodic = is_periodic(period);
+  const bool wall_x = period.x <= 0.0, wall_y = period.y <= 0.0;
+  PeriodicImages images;
+  std::vector<Vec3> x_all;
+  std::vector<double> r_all;
   CellGrid grid;
   PairList list;
+  PairListScratch scratch;
   std::vector<Vec3> shift(n), at_build;
   const auto moved_half_skin = [&] {
     for (std::size_t i = 0; i < n; ++i)
@@ -164,28 +187,44 @@ int compact_column(World& world, const RunConfig& cfg, double phi) {
   constexpr int kMaxSweeps = 5000;
   for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
     // The list holds pairs within the skin; rebuilt once a grain may have moved half of it.
+    const double cell = 2.0 * rmax + skin;
     if (sweep == 0 || moved_half_skin()) {
-      grid.build(p.position, 2.0 * rmax + skin);
-      build_pair_list(grid, p.position, p.radius, skin, list);
+      if (periodic) {
+        wrap_positions(p.position, period);
+        build_images(p.position, period, cell, images);
+        append_images(p.position, images, x_all);
+        r_all = p.radius;
+        for (std::uint32_t o : images.owner) r_all.push_back(p.radius[o]);
+        grid.build(x_all, cell);
+        build_pair_list(grid, x_all, r_all, skin, list, scratch, &images);
+      } else {
+        grid.build(p.position, cell);
+        build_pair_list(grid, p.position, p.radius, skin, list, scratch);
+      }
       at_build = p.position;
+    } else if (periodic) {
+      append_images(p.position, images, x_all);
     }
+    // The overlaps of the current positions (pushes computed with them): done when the worst is
+    // within the tolerance, before any push moves a grain again.
     std::fill(shift.begin(), shift.end(), Vec3{});
     double worst = 0.0;
-    for_each_overlap(list, p.position, p.radius,
+    for_each_overlap(list, periodic ? x_all : p.position, periodic ? r_all : p.radius,
                      [&](std::size_t i, std::uint32_t j, std::uint32_t, const Vec3& dx,
                          double dist, double overlap) {
                        worst = std::max(worst, overlap);
                        // Half the overlap each, and a little more so that touching pairs part.
                        const Vec3 push = ((0.5 * overlap + 0.25 * tolerance) / dist) * dx;
                        shift[i] += push;
-                       shift[j] -= push;
+                       shift[j < n ? j : images.owner[j - n]] -= push;
                      });
+    if (worst <= tolerance) return sweep;
     for (std::size_t i = 0; i < n; ++i) {
       const double r = p.radius[i];
       const Vec3 x = p.position[i] + shift[i];
-      p.position[i] = {std::clamp(x.x, r, lx - r), std::clamp(x.y, r, ly - r), std::max(x.z, r)};
+      p.position[i] = {wall_x ? std::clamp(x.x, r, lx - r) : x.x,
+                       wall_y ? std::clamp(x.y, r, ly - r) : x.y, std::max(x.z, r)};
     }
-    if (worst <= tolerance) return sweep;
   }
   throw std::runtime_error("bed.compact_packing_fraction = " + std::to_string(phi) +
                            ": grains still overlap after 5000 sweeps; use a lower value");
@@ -212,6 +251,128 @@ double densify_friction_for(double target) {
     if (target <= a[1] && target >= b[1]) return a[0] + (b[0] - a[0]) * (a[1] - target) / (a[1] - b[1]);
   }
   return kCalibration.back()[0];
+}
+
+World make_patch(const RunConfig& cfg, RunConfig& pc) {
+  const int nx = cfg.bed.replicate_x, ny = cfg.bed.replicate_y;
+  const double lx = cfg.container.size_x, ly = cfg.container.size_y;
+  pc = cfg;
+  pc.container.size_x = lx / nx;
+  pc.container.size_y = ly / ny;
+  pc.bed.replicate_x = pc.bed.replicate_y = 1;
+  // The walls will cut the copies' grains whose centre is within a radius of them: the patch
+  // holds that many more, so that the container gets its count.
+  const double r = 0.5 * cfg.particles.mean_diameter();
+  const double kept = (nx > 1 ? (lx - 2 * r) / lx : 1.0) * (ny > 1 ? (ly - 2 * r) / ly : 1.0);
+  pc.bed.particle_count = static_cast<std::uint64_t>(
+      std::llround(static_cast<double>(particle_count_for(cfg)) / (nx * ny) / kept));
+  World w = make_container(pc);
+  // Periodic along the replicated directions: their walls go.
+  std::vector<Body> kept_bodies;
+  for (Body& b : w.bodies) {
+    const bool x_wall = b.name.rfind("wall_x", 0) == 0, y_wall = b.name.rfind("wall_y", 0) == 0;
+    if ((x_wall && nx > 1) || (y_wall && ny > 1)) continue;
+    kept_bodies.push_back(std::move(b));
+  }
+  w.bodies = std::move(kept_bodies);
+  w.settings.period = {nx > 1 ? pc.container.size_x : 0.0, ny > 1 ? pc.container.size_y : 0.0,
+                       0.0};
+  return w;
+}
+
+World replicate_patch(const World& patch, const RunConfig& cfg, bool periodic) {
+  if (patch.kick_pending()) throw std::logic_error("replicate_patch: the patch's last step is unfinished");
+  const int nx = cfg.bed.replicate_x, ny = cfg.bed.replicate_y;
+  const double lx = cfg.container.size_x, ly = cfg.container.size_y;
+  const double ax = lx / nx, ay = ly / ny;  // the patch
+  const Vec3 period = patch.settings.period;
+  const Particles& pp = patch.particles;
+  const std::size_t n = pp.size();
+  std::vector<Vec3> x = pp.position;  // may have left the box since the last rebuild
+  wrap_positions(x, period);
+
+  World full = make_container(cfg);
+  full.settings.skin = patch.settings.skin;
+  if (periodic) {  // no walls, no cut along the replicated directions
+    std::vector<Body> kept;
+    for (Body& b : full.bodies)
+      if (!((b.name.rfind("wall_x", 0) == 0 && nx > 1) || (b.name.rfind("wall_y", 0) == 0 && ny > 1)))
+        kept.push_back(std::move(b));
+    full.bodies = std::move(kept);
+    full.settings.period = {nx > 1 ? lx : 0.0, ny > 1 ? ly : 0.0, 0.0};
+  }
+  // copy[t * n + i]: the container's grain made from patch grain i in tile t = ty * nx + tx
+  // (creation order), or -1 where a wall cut it.
+  std::vector<std::int64_t> copy(n * static_cast<std::size_t>(nx * ny), -1);
+  for (int ty = 0; ty < ny; ++ty)
+    for (int tx = 0; tx < nx; ++tx)
+      for (std::size_t i = 0; i < n; ++i) {
+        const double r = pp.radius[i];
+        const Vec3 xi = x[i] + Vec3{tx * ax, ty * ay, 0.0};
+        if (!periodic && nx > 1 && (xi.x < r || xi.x > lx - r)) continue;
+        if (!periodic && ny > 1 && (xi.y < r || xi.y > ly - r)) continue;
+        copy[static_cast<std::size_t>(ty * nx + tx) * n + i] =
+            static_cast<std::int64_t>(full.particles.size());
+        full.particles.add(xi, pp.velocity[i], pp.angular_velocity[i], r,
+                           pp.mass[i] / (4.0 / 3.0 * std::numbers::pi * r * r * r), pp.material[i]);
+      }
+  full.setup();  // the lists (and a spatial sort of the slots), forces overwritten below
+  std::vector<std::uint32_t> slot(full.particles.size());
+  for (std::size_t k = 0; k < slot.size(); ++k) slot[full.particles.id[k]] = static_cast<std::uint32_t>(k);
+  const auto copy_slot = [&](int tx, int ty, std::size_t i) -> long {
+    if (periodic) tx = (tx + nx) % nx, ty = (ty + ny) % ny;
+    if (tx < 0 || tx >= nx || ty < 0 || ty >= ny) return -1;
+    const std::int64_t c = copy[static_cast<std::size_t>(ty * nx + tx) * n + i];
+    return c < 0 ? -1 : static_cast<long>(slot[static_cast<std::size_t>(c)]);
+  };
+  // Springs between grains: a pair across a face of the patch joins neighbouring tiles.
+  const PairList& pl = patch.pair_list();
+  const PeriodicImages& images = patch.images();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = pl.offset[i]; k < pl.offset[i + 1]; ++k) {
+      const Vec3 spring = pl.spring[k];
+      if (spring == Vec3{}) continue;
+      const std::uint32_t j = pl.partner[k];
+      const std::size_t pj = j < n ? j : images.owner[j - n];
+      // The tile of j's copy next to i's: where x_i - d lies, d = x_i - x_j (nearest image).
+      Vec3 d = x[i] - x[pj];
+      if (period.x > 0) d.x -= period.x * std::nearbyint(d.x / period.x);
+      if (period.y > 0) d.y -= period.y * std::nearbyint(d.y / period.y);
+      const int qx = period.x > 0 ? static_cast<int>(std::nearbyint((x[i].x - d.x - x[pj].x) / ax)) : 0;
+      const int qy = period.y > 0 ? static_cast<int>(std::nearbyint((x[i].y - d.y - x[pj].y) / ay)) : 0;
+      for (int ty = 0; ty < ny; ++ty)
+        for (int tx = 0; tx < nx; ++tx) {
+          const long a = copy_slot(tx, ty, i), b = copy_slot(tx + qx, ty + qy, pj);
+          if (a >= 0 && b >= 0)
+            full.set_spring(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b), spring);
+        }
+    }
+  // Springs with the floor (and the walls the patch kept), by body name.
+  const BoundaryList& bl = patch.boundary_list();
+  for (std::size_t e = 0; e < bl.size(); ++e) {
+    if (bl.spring[e] == Vec3{}) continue;
+    const std::string& name = patch.bodies[bl.body[e]].name;
+    std::uint32_t body = 0;
+    while (body < full.bodies.size() && full.bodies[body].name != name) ++body;
+    if (body == full.bodies.size()) continue;
+    for (int ty = 0; ty < ny; ++ty)
+      for (int tx = 0; tx < nx; ++tx) {
+        const long a = copy_slot(tx, ty, bl.particle[e]);
+        if (a >= 0) full.set_boundary_spring(static_cast<std::uint32_t>(a), body, bl.spring[e]);
+      }
+  }
+  // The forces of the patch's last pass, too: a fresh pass would take the damping from the
+  // velocities at the end of the step, where the step took them from its middle (and could cap
+  // the springs anew), so that a copied state would not continue as the patch does.
+  for (int ty = 0; ty < ny; ++ty)
+    for (int tx = 0; tx < nx; ++tx)
+      for (std::size_t i = 0; i < n; ++i) {
+        const long a = copy_slot(tx, ty, i);
+        if (a < 0) continue;
+        full.particles.force[static_cast<std::size_t>(a)] = pp.force[i];
+        full.particles.torque[static_cast<std::size_t>(a)] = pp.torque[i];
+      }
+  return full;
 }
 
 namespace {
@@ -259,9 +420,22 @@ void settle(World& world, const RunConfig& cfg, double min_time, double t0, cons
 BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progress,
                      const BedCheckpointFn& checkpoint, const BedResume* resume) {
   const auto t_start = std::chrono::steady_clock::now();
+  const bool replicated = cfg.bed.replicate_x * cfg.bed.replicate_y > 1;
   BedResume state;
+  StageTimes patch_times;
   if (resume) {
     state = *resume;  // the world was loaded from the checkpoint by the caller
+  } else if (replicated) {
+    // The patch is poured like a container (not checkpointed: it is the short part), then
+    // copied over the container.
+    RunConfig pc;
+    World patch = make_patch(cfg, pc);
+    const BedStats ps = prepare_bed(patch, pc, progress);
+    world = replicate_patch(patch, cfg);
+    state.patch_steps = ps.steps;
+    state.patch_particles = ps.particles;
+    state.patch_time = ps.simulated_time;
+    patch_times = ps.stage_times;
   } else {
     if (cfg.bed.method == BedMethod::kDeposit) {
       // Every grain starts at rest where its weight is carried: nothing falls.
@@ -291,7 +465,11 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
     double friction_particles, friction_walls;
   };
   std::vector<Phase> phases;
-  if (cfg.bed.packing_fraction > 0.0) {
+  if (replicated) {
+    // The copies settle where the walls cut them.
+    phases.push_back({"settle", cfg.bed.replicate_settle_time, cfg.particles.friction,
+                      cfg.walls.friction});
+  } else if (cfg.bed.packing_fraction > 0.0) {
     // Densification: settle with reduced friction (grains slide into denser random packings),
     // then restore the real friction and settle again.
     phases.push_back({"densify", 1.5 * state.fall_time, cfg.bed.densify_friction, cfg.bed.densify_friction});
@@ -320,7 +498,9 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
   }
   BedStats stats;
   stats.steps = world.steps_done();
-  stats.simulated_time = world.time();
+  stats.simulated_time = state.patch_time + world.time();
+  stats.patch_steps = state.patch_steps;
+  stats.patch_particles = state.patch_particles;
   stats.wall_time = state.wall_time_before +
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   stats.energy_ratio = ratio;
@@ -331,6 +511,10 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
   stats.surface_height = m.surface_height;
   stats.particles = world.particles.size();
   stats.stage_times = world.stage_times();
+  stats.stage_times.neighbor += patch_times.neighbor;
+  stats.stage_times.pair += patch_times.pair;
+  stats.stage_times.boundary += patch_times.boundary;
+  stats.stage_times.integrate += patch_times.integrate;
   return stats;
 }
 

@@ -30,14 +30,17 @@ struct Progress {
 using ProgressFn = std::function<void(const Progress&)>;
 
 struct BedStats {
-  std::uint64_t steps = 0;
+  std::uint64_t steps = 0;          // in the container (after the patch, when replicated)
   double simulated_time = 0.0;    // s
   double wall_time = 0.0;         // s
   double energy_ratio = 0.0;      // mean KE / (m g d) at the end
   double packing_fraction = 0.0;  // away from walls and surface
   double surface_height = 0.0;    // m
   std::size_t particles = 0;
-  StageTimes stage_times;
+  StageTimes stage_times;           // patch and container
+  // Replicated beds (bed.replicate_x/y): the periodic patch that was poured.
+  std::uint64_t patch_steps = 0;
+  std::size_t patch_particles = 0;
 };
 
 // Uniform double in [0, 1) from the top 53 bits of the generator: identical on every platform
@@ -55,14 +58,30 @@ std::uint64_t particle_count_for(const RunConfig& cfg);
 
 // Random sequential insertion without overlap in x in [r, Lx-r], y in [r, Ly-r], z from the
 // floor up to the height that gives bed.insertion_packing_fraction. Deterministic in bed.seed.
+// In a periodic world (world.settings.period > 0 along x or y), x or y in [0, L) and no
+// overlap with the images either.
 void insert_particles(World& world, const RunConfig& cfg, std::uint64_t count);
 
 // Compacts the inserted grains geometrically to packing fraction `phi` of the column: heights
 // above the floor are scaled by insertion_packing_fraction / phi, then overlapping grains are
 // pushed apart (Jacobi sweeps, half the overlap to each grain, the walls as hard limits) until
 // no overlap exceeds 1e-6 d. Velocities are not touched. Deterministic; returns the sweeps
-// taken and throws if the overlaps do not resolve (phi too close to jamming).
+// taken and throws if the overlaps do not resolve (phi too close to jamming). Periodic
+// directions of the world have no walls: overlaps are found across the faces.
 int compact_column(World& world, const RunConfig& cfg, double phi);
+
+// The periodic patch a replicated bed is poured in: the container's materials and floor (no
+// side walls), period size / replicate along x and y, and the share of the grains that fills it
+// to the same height once the grains cut by the walls are left out (RunConfig for the patch).
+World make_patch(const RunConfig& cfg, RunConfig& patch_cfg);
+
+// The container filled with copies of the settled patch: grains whose centre is closer to a
+// wall than their radius are left out; positions, velocities, contact springs between grains
+// (across tile borders too) and with the floor, forces and torques are copied. Ready to step
+// (setup done; the copies' forces are the patch's, not recomputed). With
+// `periodic`, the container is periodic along the replicated directions instead (no walls
+// there, nothing cut): the patch's own state, tiled.
+World replicate_patch(const World& patch, const RunConfig& cfg, bool periodic = false);
 
 // Friction to densify with for a target packing fraction, interpolated in a calibration of
 // monodisperse beds with the paper's material (docs/physics.md, Sec. 7.4); clamped to the
@@ -76,6 +95,10 @@ struct BedResume {
   double phase_start_time = 0.0;  // s, simulated
   double fall_time = 0.0;         // s
   double wall_time_before = 0.0;  // s
+  // Replicated beds: the patch's steps, grains and simulated time.
+  std::uint64_t patch_steps = 0;
+  std::uint64_t patch_particles = 0;
+  double patch_time = 0.0;  // s
 };
 // Called after every settling check (the caller decides how often to write a checkpoint).
 using BedCheckpointFn = std::function<void(const World&, const BedResume&)>;

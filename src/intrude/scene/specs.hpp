@@ -68,6 +68,11 @@ struct BedSpec {
   // 0: grains fall from the insertion column. Otherwise the column is first compacted
   // geometrically to this packing fraction (no overlaps), so that grains fall a short way.
   double compact_packing_fraction = 0.0;
+  // Tiles per side: the bed is poured as one periodic patch of size_x / replicate_x by
+  // size_y / replicate_y (the same fill height), copied over the container (as LAMMPS
+  // `replicate`), cut at the walls and settled there. 1 x 1: the whole container is poured.
+  int replicate_x = 1, replicate_y = 1;
+  double replicate_settle_time = 0.01;  // s the copies settle at least in the container
   double settle_energy_ratio = 1e-4;    // settled when mean KE per grain < this * m g d
   double settle_check_interval = 2e-3;  // s of simulated time between checks
   double max_settle_time = 5.0;         // s; beyond it preparation fails
