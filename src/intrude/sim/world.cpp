@@ -539,49 +539,57 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
   const auto& inv_inertia = particles.inv_inertia;
   auto& vel = particles.velocity;
   auto& ang = particles.angular_velocity;
-  const bool has_images = !images_.owner.empty();
   // Over the blocks of the contact loop (the same particles per thread as there), in two
-  // loops: the additions, then the kick, branch-free over the whole block.
+  // loops: the additions, then the kick, branch-free over the whole block. Periodic worlds get
+  // their own instantiation, so that the image loop costs the plain one nothing.
+  const auto final_pass = [&](auto with_images) {
+    constexpr bool kImages = decltype(with_images)::value;
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t blk = 0; blk < nblocks; ++blk) {
-    const std::size_t b0 = blk * block, b1 = std::min(n, b0 + block);
-    const std::uint32_t own_block_pairs = pairs_.offset[b0];
-    for (std::size_t i = b0; i < b1; ++i) {
-      const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
-      const std::uint32_t e0 = boundary_offset_[i], e1 = boundary_offset_[i + 1];
-      const bool cross = r0 != r1 && pairs_.reverse_pair[r0] < own_block_pairs;
-      // Periodic worlds: the pairs whose partner is one of i's images (always kept apart in
-      // pass 1), image after image in the order of their reverse lists.
-      const std::uint32_t g0 = has_images ? images_.offset[i] : 0;
-      const std::uint32_t g1 = has_images ? images_.offset[i + 1] : 0;
-      if (cross || e0 != e1 || g0 != g1) {
-        Vec3 f = force[i];
-        Vec3 t = torque[i];
-        if (cross)
-          for (std::uint32_t r = r0; r < r1 && pairs_.reverse_pair[r] < own_block_pairs; ++r) {
-            f -= cross_force_[r];
-            t += cross_torque_j_[r];
-          }
-        for (std::uint32_t g = g0; g < g1; ++g)
-          for (std::uint32_t r = pairs_.reverse_offset[n + g]; r < pairs_.reverse_offset[n + g + 1];
-               ++r) {
-            f -= cross_force_[r];
-            t += cross_torque_j_[r];
-          }
-        for (std::uint32_t e = e0; e < e1; ++e) {
-          f += boundary_force_[e];
-          t += boundary_torque_[e];
-        }
-        force[i] = f;
-        torque[i] = t;
-      }
-    }
-    if (kick_half_dt != 0.0)
+    for (std::size_t blk = 0; blk < nblocks; ++blk) {
+      const std::size_t b0 = blk * block, b1 = std::min(n, b0 + block);
+      const std::uint32_t own_block_pairs = pairs_.offset[b0];
       for (std::size_t i = b0; i < b1; ++i) {
-        vel[i] += (kick_half_dt * inv_mass[i]) * force[i];
-        ang[i] += (kick_half_dt * inv_inertia[i]) * torque[i];
+        const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
+        const std::uint32_t e0 = boundary_offset_[i], e1 = boundary_offset_[i + 1];
+        const bool cross = r0 != r1 && pairs_.reverse_pair[r0] < own_block_pairs;
+        // Periodic worlds: the pairs whose partner is one of i's images (always kept apart in
+        // pass 1), image after image in the order of their reverse lists.
+        std::uint32_t g0 = 0, g1 = 0;
+        if constexpr (kImages) g0 = images_.offset[i], g1 = images_.offset[i + 1];
+        if (cross || e0 != e1 || (kImages && g0 != g1)) {
+          Vec3 f = force[i];
+          Vec3 t = torque[i];
+          if (cross)
+            for (std::uint32_t r = r0; r < r1 && pairs_.reverse_pair[r] < own_block_pairs; ++r) {
+              f -= cross_force_[r];
+              t += cross_torque_j_[r];
+            }
+          if constexpr (kImages)
+            for (std::uint32_t g = g0; g < g1; ++g)
+              for (std::uint32_t r = pairs_.reverse_offset[n + g];
+                   r < pairs_.reverse_offset[n + g + 1]; ++r) {
+                f -= cross_force_[r];
+                t += cross_torque_j_[r];
+              }
+          for (std::uint32_t e = e0; e < e1; ++e) {
+            f += boundary_force_[e];
+            t += boundary_torque_[e];
+          }
+          force[i] = f;
+          torque[i] = t;
+        }
       }
-  }
+      if (kick_half_dt != 0.0)
+        for (std::size_t i = b0; i < b1; ++i) {
+          vel[i] += (kick_half_dt * inv_mass[i]) * force[i];
+          ang[i] += (kick_half_dt * inv_inertia[i]) * torque[i];
+        }
+    }
+  };
+  if (images_.owner.empty())
+    final_pass(std::false_type{});
+  else
+    final_pass(std::true_type{});
   times_.integrate += seconds_since(t0);
 }
 
