@@ -20,6 +20,16 @@ RunConfig replicated_config() {
                            "bed.replicate=[2, 2]", "bed.cache=false"});
 }
 
+// The patch of replicated_config() after a short pour: contacts with springs everywhere.
+World poured_patch(const RunConfig& cfg, RunConfig& pc) {
+  World patch = make_patch(cfg, pc);
+  insert_particles(patch, pc, pc.bed.particle_count);
+  compact_column(patch, pc, 0.55);
+  patch.setup();
+  patch.run(6000);
+  return patch;
+}
+
 double min_image(double d, double period) {
   return period > 0.0 ? d - period * std::nearbyint(d / period) : d;
 }
@@ -61,16 +71,12 @@ TEST(Replicate, PatchIsPeriodicAndFreeOfOverlapsAcrossItsFaces) {
   EXPECT_LE(worst, 1e-6 * 0.006);
 }
 
-// A short pour of the patch (contacts with springs everywhere), tiled 2 x 2 into a periodic
-// container: every copy must then move exactly as its original does in the patch.
+// The poured patch tiled 2 x 2 into a periodic container: every copy must then move exactly as
+// its original does in the patch.
 TEST(Replicate, PeriodicCopiesMoveAsThePatch) {
   const RunConfig cfg = replicated_config();
   RunConfig pc;
-  World patch = make_patch(cfg, pc);
-  insert_particles(patch, pc, pc.bed.particle_count);
-  compact_column(patch, pc, 0.55);
-  patch.setup();
-  patch.run(6000);
+  World patch = poured_patch(cfg, pc);
   std::size_t sticking = 0;
   for (const Vec3& s : patch.pair_list().spring) sticking += s != Vec3{};
   ASSERT_GT(sticking, 500u);
@@ -101,11 +107,7 @@ TEST(Replicate, PeriodicCopiesMoveAsThePatch) {
 TEST(Replicate, CopiesAreCutAtTheWalls) {
   const RunConfig cfg = replicated_config();
   RunConfig pc;
-  World patch = make_patch(cfg, pc);
-  insert_particles(patch, pc, pc.bed.particle_count);
-  compact_column(patch, pc, 0.55);
-  patch.setup();
-  patch.run(6000);
+  const World patch = poured_patch(cfg, pc);
   const World full = replicate_patch(patch, cfg);
   ASSERT_EQ(full.bodies.size(), 5u);
   const double r = 0.003, lx = 0.12, ly = 0.10;

@@ -253,6 +253,23 @@ double densify_friction_for(double target) {
   return kCalibration.back()[0];
 }
 
+namespace {
+
+// A container periodic along x and/or y instead of walled: those side walls go.
+void make_periodic(World& w, const RunConfig& cfg, bool along_x, bool along_y) {
+  std::vector<Body> kept;
+  for (Body& b : w.bodies) {
+    const bool x_wall = b.name.rfind("wall_x", 0) == 0, y_wall = b.name.rfind("wall_y", 0) == 0;
+    if ((x_wall && along_x) || (y_wall && along_y)) continue;
+    kept.push_back(std::move(b));
+  }
+  w.bodies = std::move(kept);
+  w.settings.period = {along_x ? cfg.container.size_x : 0.0, along_y ? cfg.container.size_y : 0.0,
+                       0.0};
+}
+
+}  // namespace
+
 World make_patch(const RunConfig& cfg, RunConfig& pc) {
   const int nx = cfg.bed.replicate_x, ny = cfg.bed.replicate_y;
   const double lx = cfg.container.size_x, ly = cfg.container.size_y;
@@ -267,16 +284,7 @@ World make_patch(const RunConfig& cfg, RunConfig& pc) {
   pc.bed.particle_count = static_cast<std::uint64_t>(
       std::llround(static_cast<double>(particle_count_for(cfg)) / (nx * ny) / kept));
   World w = make_container(pc);
-  // Periodic along the replicated directions: their walls go.
-  std::vector<Body> kept_bodies;
-  for (Body& b : w.bodies) {
-    const bool x_wall = b.name.rfind("wall_x", 0) == 0, y_wall = b.name.rfind("wall_y", 0) == 0;
-    if ((x_wall && nx > 1) || (y_wall && ny > 1)) continue;
-    kept_bodies.push_back(std::move(b));
-  }
-  w.bodies = std::move(kept_bodies);
-  w.settings.period = {nx > 1 ? pc.container.size_x : 0.0, ny > 1 ? pc.container.size_y : 0.0,
-                       0.0};
+  make_periodic(w, pc, nx > 1, ny > 1);
   return w;
 }
 
@@ -293,14 +301,7 @@ World replicate_patch(const World& patch, const RunConfig& cfg, bool periodic) {
 
   World full = make_container(cfg);
   full.settings.skin = patch.settings.skin;
-  if (periodic) {  // no walls, no cut along the replicated directions
-    std::vector<Body> kept;
-    for (Body& b : full.bodies)
-      if (!((b.name.rfind("wall_x", 0) == 0 && nx > 1) || (b.name.rfind("wall_y", 0) == 0 && ny > 1)))
-        kept.push_back(std::move(b));
-    full.bodies = std::move(kept);
-    full.settings.period = {nx > 1 ? lx : 0.0, ny > 1 ? ly : 0.0, 0.0};
-  }
+  if (periodic) make_periodic(full, cfg, nx > 1, ny > 1);  // no walls, no cut there
   // copy[t * n + i]: the container's grain made from patch grain i in tile t = ty * nx + tx
   // (creation order), or -1 where a wall cut it.
   std::vector<std::int64_t> copy(n * static_cast<std::size_t>(nx * ny), -1);
