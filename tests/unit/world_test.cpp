@@ -63,6 +63,29 @@ TEST(World, SameResultForOneAndTwoThreadsOverSeveralBlocks) {
   EXPECT_EQ(one.state_checksum(), two.state_checksum());
 }
 
+// Which thread runs which blocks follows the threads' measured speed; the results must not
+// depend on it. Two threads with the even split and with a lopsided one (thread 0 runs one
+// block, thread 1 the rest): the same state bit for bit.
+TEST(World, SameResultForAnyBlockSplit) {
+  const RunConfig cfg = medium_config();
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(2);
+  World even = make_container(cfg), lopsided = make_container(cfg);
+  insert_particles(even, cfg, particle_count_for(cfg));
+  insert_particles(lopsided, cfg, particle_count_for(cfg));
+  even.setup();
+  lopsided.setup();
+  const std::size_t nblocks = even.block_split().empty() ? 0 : even.block_split().back();
+  ASSERT_GE(nblocks, 4u);
+  even.set_block_split({0, nblocks / 2, nblocks});
+  lopsided.set_block_split({0, 1, nblocks});
+  even.run(3000);
+  lopsided.run(3000);
+  omp_set_num_threads(saved);
+  EXPECT_GT(even.rebuilds(), 1u);
+  EXPECT_EQ(even.state_checksum(), lopsided.state_checksum());
+}
+
 // The contact batches filled eight pairs at a time from whole records (AVX-512) or pair by
 // pair: the same state bit for bit, over a pour with rebuilds, re-sorts and several blocks.
 TEST(World, VectorGatherGivesTheSameState) {

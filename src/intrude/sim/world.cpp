@@ -93,6 +93,47 @@ void World::step(bool finish) {
   }
 }
 
+void World::thread_blocks(std::size_t nblocks, int t, int nt, std::size_t& first,
+                          std::size_t& last) const {
+  if (block_split_.size() == static_cast<std::size_t>(nt) + 1 && block_split_.back() == nblocks) {
+    first = block_split_[static_cast<std::size_t>(t)];
+    last = block_split_[static_cast<std::size_t>(t) + 1];
+  } else {  // even split, as OpenMP's static schedule
+    first = nblocks * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+    last = nblocks * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
+  }
+}
+
+// Every kRebalanceSteps steps: a block moves from the slowest thread to its neighbour when that
+// evens out their contact-loop times (each thread must keep a block).
+void World::rebalance_blocks(std::size_t nblocks, int nt) {
+  constexpr std::uint64_t kRebalanceSteps = 20;
+  const auto unt = static_cast<std::size_t>(nt);
+  if (block_split_.size() != unt + 1 || block_split_.back() != nblocks) {
+    block_split_.resize(unt + 1);
+    for (std::size_t t = 0; t <= unt; ++t) block_split_[t] = nblocks * t / unt;
+    thread_busy_.assign(unt, 0.0);
+    busy_steps_ = 0;
+    return;
+  }
+  if (++busy_steps_ < kRebalanceSteps) return;
+  for (std::size_t t = 0; t + 1 < unt; ++t) {
+    const std::size_t na = block_split_[t + 1] - block_split_[t];
+    const std::size_t nb = block_split_[t + 2] - block_split_[t + 1];
+    const double a = thread_busy_[t], b = thread_busy_[t + 1];
+    // Moving one block from the slower to the faster side, at their measured times per block.
+    if (a > b && na > 1) {
+      const double per = a / static_cast<double>(na);
+      if (a - per > b + b / static_cast<double>(nb)) --block_split_[t + 1];
+    } else if (b > a && nb > 1) {
+      const double per = b / static_cast<double>(nb);
+      if (b - per > a + a / static_cast<double>(na)) ++block_split_[t + 1];
+    }
+  }
+  thread_busy_.assign(unt, 0.0);
+  busy_steps_ = 0;
+}
+
 // The second half kick left by an unfinished step, alone (the next step would do it with its
 // first half kick).
 void World::finish_step() {
@@ -102,12 +143,16 @@ void World::finish_step() {
   const std::size_t n = p.size();
   const double h = pending_half_dt_;
   const std::size_t block = particle_block(n), nblocks = block_count(n);
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t blk = 0; blk < nblocks; ++blk) {
-    const std::size_t b1 = std::min(n, (blk + 1) * block);
-    for (std::size_t i = blk * block; i < b1; ++i) {
-      p.velocity[i] += (h * p.inv_mass[i]) * p.force[i];
-      p.angular_velocity[i] += (h * p.inv_inertia[i]) * p.torque[i];
+#pragma omp parallel if (n >= kParallelMin)
+  {
+    std::size_t first, last;
+    thread_blocks(nblocks, omp_get_thread_num(), omp_get_num_threads(), first, last);
+    for (std::size_t blk = first; blk < last; ++blk) {
+      const std::size_t b1 = std::min(n, (blk + 1) * block);
+      for (std::size_t i = blk * block; i < b1; ++i) {
+        p.velocity[i] += (h * p.inv_mass[i]) * p.force[i];
+        p.angular_velocity[i] += (h * p.inv_inertia[i]) * p.torque[i];
+      }
     }
   }
   kick_pending_ = false;
@@ -187,8 +232,11 @@ double World::kick_drift_pack(double half_dt, double dt) {
     double m2 = 0.0;
     // Over the blocks of the contact loop, so that each thread finds its particles in its cache.
     const std::size_t block = particle_block(n), nblocks = block_count(n);
-#pragma omp parallel for schedule(static) reduction(max : m2) if (n >= kParallelMin)
-    for (std::size_t blk = 0; blk < nblocks; ++blk) {
+#pragma omp parallel reduction(max : m2) if (n >= kParallelMin)
+    {
+    std::size_t first, last;
+    thread_blocks(nblocks, omp_get_thread_num(), omp_get_num_threads(), first, last);
+    for (std::size_t blk = first; blk < last; ++blk) {
       const std::size_t b1 = std::min(n, (blk + 1) * block);
       for (std::size_t i = blk * block; i < b1; ++i) {
         Vec3 v0 = p.velocity[i], w0 = p.angular_velocity[i];
@@ -203,6 +251,7 @@ double World::kick_drift_pack(double half_dt, double dt) {
         m2 = std::max(m2, norm2(x - at_build[i]));
         pack(i, x, v, w);
       }
+    }
     }
     return m2;
   };
@@ -409,6 +458,9 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
     pack_images();
   }
   packed_ = false;  // consumed: anything may change the particles before the next step
+  const auto team = static_cast<std::size_t>(n >= kParallelMin ? max_threads : 1);
+  if (thread_busy_.size() != team) thread_busy_.assign(team, 0.0);
+  const auto loop_start = Clock::now();
 #pragma omp parallel if (n >= kParallelMin)
   {
     HertzBatch& batch = batches_[static_cast<std::size_t>(omp_get_thread_num())];
@@ -422,8 +474,10 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
     // the same particles in every stage and finds them in its own cache. (Dynamic scheduling
     // gives the same results but moved the blocks between the cores: on quick, 2 threads, the
     // kicks and drift took 3.5x as long.)
-#pragma omp for schedule(static)
-    for (std::size_t blk = 0; blk < nblocks; ++blk) {
+    const int tid = omp_get_thread_num();
+    std::size_t first, last;
+    thread_blocks(nblocks, tid, omp_get_num_threads(), first, last);
+    for (std::size_t blk = first; blk < last; ++blk) {
       const std::size_t b0 = blk * block, b1 = std::min(n, b0 + block);
       for (std::size_t i = b0; i < b1; ++i) {
         force[i] = mass[i] * gravity;
@@ -489,7 +543,10 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
       for (std::uint32_t u = 0; u < pending; ++u) gather_one(touching[u]);
       flush(batch, b1);
     }
+    if (static_cast<std::size_t>(tid) < thread_busy_.size())
+      thread_busy_[static_cast<std::size_t>(tid)] += seconds_since(loop_start);
   }
+  rebalance_blocks(nblocks, n >= kParallelMin ? omp_get_max_threads() : 1);
 
   times_.pair += seconds_since(t0);
 
@@ -544,8 +601,11 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
   // their own instantiation, so that the image loop costs the plain one nothing.
   const auto final_pass = [&](auto with_images) {
     constexpr bool kImages = decltype(with_images)::value;
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (std::size_t blk = 0; blk < nblocks; ++blk) {
+#pragma omp parallel if (n >= kParallelMin)
+    {
+    std::size_t first, last;
+    thread_blocks(nblocks, omp_get_thread_num(), omp_get_num_threads(), first, last);
+    for (std::size_t blk = first; blk < last; ++blk) {
       const std::size_t b0 = blk * block, b1 = std::min(n, b0 + block);
       const std::uint32_t own_block_pairs = pairs_.offset[b0];
       for (std::size_t i = b0; i < b1; ++i) {
@@ -584,6 +644,7 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
           vel[i] += (kick_half_dt * inv_mass[i]) * force[i];
           ang[i] += (kick_half_dt * inv_inertia[i]) * torque[i];
         }
+    }
     }
   };
   if (images_.owner.empty())

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <iosfwd>
+#include <utility>
 #include <vector>
 
 #include "intrude/boundary/body.hpp"
@@ -97,6 +98,15 @@ class World {
   const std::vector<Vec3>& boundary_forces() const { return boundary_force_; }
 
   double kinetic_energy() const;  // translational + rotational, J (fixed summation order)
+  // Which blocks of the contact loop each thread runs: thread t runs [split[t], split[t+1])
+  // (split.front() = 0, split.back() = the block count). Set by the World itself from the
+  // threads' measured speed; settable for tests and measurements. Results never depend on it.
+  const std::vector<std::size_t>& block_split() const { return block_split_; }
+  void set_block_split(std::vector<std::size_t> split) {
+    block_split_ = std::move(split);
+    thread_busy_.assign(block_split_.empty() ? 0 : block_split_.size() - 1, 0.0);
+    busy_steps_ = 0;
+  }
   // Bytes held by the state, lists, contact history and per-contact buffers (vector capacities).
   std::size_t memory_bytes() const;
   std::uint64_t state_checksum() const;  // FNV-1a over every evolving array
@@ -121,6 +131,10 @@ class World {
   void pack_images();  // the image records from their owners' (after the owners')
   double kick_drift_pack(double half_dt, double dt);
   void require_finished(const char* what) const;
+  // The blocks [first, last) thread t of nt runs in every block loop (see block_split_).
+  void thread_blocks(std::size_t nblocks, int t, int nt, std::size_t& first,
+                     std::size_t& last) const;
+  void rebalance_blocks(std::size_t nblocks, int nt);
 
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
@@ -156,6 +170,15 @@ class World {
   bool packed_ = false;  // shape_ and motion_ hold the current state
   bool single_material_ = false;  // all particles share one material (index_lists)
   std::vector<HertzBatch> batches_;  // one contact batch per OpenMP thread (reused)
+  // Which thread runs which blocks: thread t runs blocks [block_split_[t], block_split_[t+1])
+  // in every block loop (kick and drift, contact loop, final pass), so that it finds its
+  // particles in its cache. The split follows the threads' measured speed in the contact loop
+  // (the two vCPUs of a VM often run at different speeds), one block at a time. Results do not
+  // depend on it: a block's work and every per-particle sum are the same whichever thread runs
+  // the block.
+  std::vector<std::size_t> block_split_;
+  std::vector<double> thread_busy_;  // s in the contact loop per thread since the last rebalance
+  std::uint64_t busy_steps_ = 0;
   StageTimes times_;
 };
 
