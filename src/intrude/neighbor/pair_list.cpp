@@ -137,6 +137,20 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
   build_reverse(out, scratch.fill, n_all);
 }
 
+void build_periodic_pair_list(std::vector<Vec3>& position, const std::vector<double>& radius,
+                              const Vec3& period, double cell, double skin, CellGrid& grid,
+                              PeriodicImages& images, std::vector<Vec3>& position_all,
+                              std::vector<double>& radius_all, PairList& out,
+                              PairListScratch& scratch) {
+  wrap_positions(position, period);
+  build_images(position, period, cell, images);
+  append_images(position, images, position_all);
+  radius_all = radius;
+  for (std::uint32_t o : images.owner) radius_all.push_back(radius[o]);
+  grid.build(position_all, cell);
+  build_pair_list(grid, position_all, radius_all, skin, out, scratch, &images);
+}
+
 void build_pair_list_brute_force(const std::vector<Vec3>& position,
                                  const std::vector<double>& radius, double skin, PairList& out) {
   const std::size_t n = position.size();
@@ -167,7 +181,7 @@ void transfer_springs(const PairList& old, const std::vector<std::uint32_t>& old
     if (!periodic) return old.find(a, b);
     for (std::uint32_t k = old.offset[a]; k < old.offset[a + 1]; ++k) {
       const std::uint32_t j = old.partner[k];
-      if ((j < n_old || !old_images ? j : old_images->owner[j - n_old]) == b) return static_cast<long>(k);
+      if ((old_images ? old_images->grain_of(j, n_old) : j) == b) return static_cast<long>(k);
     }
     return -1;
   };
@@ -175,8 +189,8 @@ void transfer_springs(const PairList& old, const std::vector<std::uint32_t>& old
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t oi = old_of_new.empty() ? static_cast<std::uint32_t>(i) : old_of_new[i];
     for (std::uint32_t k = fresh.offset[i]; k < fresh.offset[i + 1]; ++k) {
-      std::uint32_t j = fresh.partner[k];
-      if (j >= n) j = fresh_images->owner[j - n];
+      const std::uint32_t j =
+          fresh_images ? fresh_images->grain_of(fresh.partner[k], n) : fresh.partner[k];
       const std::uint32_t oj = old_of_new.empty() ? j : old_of_new[j];
       const long ok = oi < oj ? find_old(oi, oj) : find_old(oj, oi);
       if (ok < 0) continue;

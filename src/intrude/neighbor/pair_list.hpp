@@ -66,6 +66,15 @@ inline void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& posit
   build_pair_list(grid, position, radius, skin, out, scratch);
 }
 
+// The list of a periodic box: positions are wrapped into it, the images within `cell` of its
+// faces built (`images`), the grid built over grains and images (`position_all`, `radius_all`:
+// grains first), and the list over those. cell >= 2 r_max + skin.
+void build_periodic_pair_list(std::vector<Vec3>& position, const std::vector<double>& radius,
+                              const Vec3& period, double cell, double skin, CellGrid& grid,
+                              PeriodicImages& images, std::vector<Vec3>& position_all,
+                              std::vector<double>& radius_all, PairList& out,
+                              PairListScratch& scratch);
+
 // Recomputes reverse_slot from reverse_pair (after reading a list that does not store it).
 void fill_reverse_slots(PairList& list);
 

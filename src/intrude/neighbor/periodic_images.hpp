@@ -17,6 +17,10 @@ struct PeriodicImages {
   std::vector<Vec3> shift;            // per image: added to the owner's position
   std::vector<std::uint32_t> offset;  // size n + 1: grain i's images are [offset[i], offset[i+1])
   std::size_t size() const { return owner.size(); }
+  // The grain a pair partner stands for: j itself for j < n (the grains), else its owner.
+  std::uint32_t grain_of(std::uint32_t j, std::size_t n) const {
+    return j < n ? j : owner[j - n];
+  }
 };
 
 inline bool is_periodic(const Vec3& period) {

@@ -190,13 +190,8 @@ int compact_column(World& world, const RunConfig& cfg, double phi) {
     const double cell = 2.0 * rmax + skin;
     if (sweep == 0 || moved_half_skin()) {
       if (periodic) {
-        wrap_positions(p.position, period);
-        build_images(p.position, period, cell, images);
-        append_images(p.position, images, x_all);
-        r_all = p.radius;
-        for (std::uint32_t o : images.owner) r_all.push_back(p.radius[o]);
-        grid.build(x_all, cell);
-        build_pair_list(grid, x_all, r_all, skin, list, scratch, &images);
+        build_periodic_pair_list(p.position, p.radius, period, cell, skin, grid, images, x_all,
+                                 r_all, list, scratch);
       } else {
         grid.build(p.position, cell);
         build_pair_list(grid, p.position, p.radius, skin, list, scratch);
@@ -216,7 +211,7 @@ int compact_column(World& world, const RunConfig& cfg, double phi) {
                        // Half the overlap each, and a little more so that touching pairs part.
                        const Vec3 push = ((0.5 * overlap + 0.25 * tolerance) / dist) * dx;
                        shift[i] += push;
-                       shift[j < n ? j : images.owner[j - n]] -= push;
+                       shift[images.grain_of(j, n)] -= push;
                      });
     if (worst <= tolerance) return sweep;
     for (std::size_t i = 0; i < n; ++i) {
@@ -334,7 +329,7 @@ World replicate_patch(const World& patch, const RunConfig& cfg, bool periodic) {
       const Vec3 spring = pl.spring[k];
       if (spring == Vec3{}) continue;
       const std::uint32_t j = pl.partner[k];
-      const std::size_t pj = j < n ? j : images.owner[j - n];
+      const std::size_t pj = images.grain_of(j, n);
       // The tile of j's copy next to i's: where x_i - d lies, d = x_i - x_j (nearest image).
       Vec3 d = x[i] - x[pj];
       if (period.x > 0) d.x -= period.x * std::nearbyint(d.x / period.x);

@@ -167,7 +167,7 @@ bool World::set_spring(std::uint32_t i, std::uint32_t j, const Vec3& spring) {
   if (b >= n || a + 1 >= pairs_.offset.size()) return false;
   for (std::uint32_t k = pairs_.offset[a]; k < pairs_.offset[a + 1]; ++k) {
     const std::uint32_t p = pairs_.partner[k];
-    if ((p < n ? p : images_.owner[p - n]) != b) continue;
+    if (images_.grain_of(p, n) != b) continue;
     pairs_.spring[k] = i < j ? spring : -spring;
     return true;
   }
@@ -300,13 +300,9 @@ void World::rebuild() {
   if (periodic) {
     // The grains, then their images near the faces: one grid and one list over both.
     PeriodicImages fresh_images;
-    build_images(particles.position, settings.period, cell, fresh_images);
-    append_images(particles.position, fresh_images, position_images_);
-    radius_images_ = particles.radius;
-    for (std::uint32_t o : fresh_images.owner) radius_images_.push_back(particles.radius[o]);
-    grid_.build(position_images_, cell);
-    build_pair_list(grid_, position_images_, radius_images_, settings.skin, fresh, pair_scratch_,
-                    &fresh_images);
+    build_periodic_pair_list(particles.position, particles.radius, settings.period, cell,
+                             settings.skin, grid_, fresh_images, position_images_,
+                             radius_images_, fresh, pair_scratch_);
     transfer_springs(pairs_, old_of_new, fresh, &images_, &fresh_images);
     images_ = std::move(fresh_images);
   } else {
