@@ -1,6 +1,7 @@
 // The SIMD batch kernel against the scalar hertz_history, bit for bit, on random contacts that
 // cover sticking, sliding (spring rescaled), sliding with a zero spring, e = 1 (no damping) and
-// mixed materials; a full batch and a batch whose size is not a multiple of the SIMD width.
+// mixed materials; a full batch and a batch whose size is not a multiple of the SIMD width; the
+// wall kernel likewise.
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -134,6 +135,73 @@ TEST(HertzBatch, PartialBatchesMatchToo) {
   int sliding = 0, sticking = 0;
   for (std::size_t count : {1u, 3u, 7u, 9u, 17u, 127u})
     expect_bitwise_equal(count, 100 + count, sliding, sticking);
+}
+
+// Wall and rod contacts: the geometry World::compute_forces builds for a body (closest point
+// normal and distance, effective radius and mass of the grain, no lever or spin on the body).
+TEST(HertzBatch, WallKernelMatchesScalarKernelBitForBit) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Material grain{"grain", 1100.0, 5e6, 0.3}, steel{"steel", 7800.0, 2e11, 0.28};
+  constexpr std::size_t kCount = 6 * WallBatch::kCapacity + 5;
+  const double dt = 5e-6;
+  int sliding = 0, sticking = 0;
+  WallBatch batch;
+  for (std::size_t first = 0; first < kCount; first += WallBatch::kCapacity) {
+    const std::size_t m = std::min(WallBatch::kCapacity, kCount - first);
+    std::vector<PairParams> params(m);
+    std::vector<Vec3> springs(m), rv(m), w(m), normal(m);
+    batch.size = m;
+    for (std::size_t q = 0; q < m; ++q) {
+      const std::size_t c = first + q;
+      params[q] = make_pair_params(grain, c % 2 ? steel : grain, c % 5 == 0 ? 1.0 : 0.2 + 0.7 * u(rng),
+                                   c % 7 == 0 ? 0.0 : 0.1 + 0.9 * u(rng));
+      const double r = 1e-3 * (0.5 + u(rng));
+      Vec3 dir = random_vec(rng, 1.0);
+      normal[q] = (1.0 / norm(dir)) * dir;
+      rv[q] = random_vec(rng, 1.0);
+      w[q] = random_vec(rng, 300.0);
+      const int kind = static_cast<int>(c % 4);
+      springs[q] = kind == 0 ? Vec3{} : random_vec(rng, kind == 1 ? 1e-7 : 1e-4);
+      batch.nx[q] = normal[q].x, batch.ny[q] = normal[q].y, batch.nz[q] = normal[q].z;
+      batch.radius[q] = r;
+      batch.distance[q] = r * (1.0 - 0.05 * std::pow(u(rng), 3.0) - 1e-9);
+      batch.mass[q] = 1100.0 * 4.18879 * r * r * r;
+      batch.rvx[q] = rv[q].x, batch.rvy[q] = rv[q].y, batch.rvz[q] = rv[q].z;
+      batch.wx[q] = w[q].x, batch.wy[q] = w[q].y, batch.wz[q] = w[q].z;
+      batch.youngs[q] = params[q].effective_youngs, batch.shear[q] = params[q].effective_shear;
+      batch.beta[q] = params[q].beta, batch.friction[q] = params[q].friction;
+      batch.sx[q] = springs[q].x, batch.sy[q] = springs[q].y, batch.sz[q] = springs[q].z;
+    }
+    WallBatch inputs = batch;
+    hertz_wall_batch(batch, dt);
+    for (std::size_t q = 0; q < m; ++q) {
+      ContactGeometry g;
+      g.normal = normal[q];
+      g.overlap = inputs.radius[q] - inputs.distance[q];
+      g.effective_radius = inputs.radius[q];
+      g.effective_mass = inputs.mass[q];
+      g.lever_i = inputs.radius[q] - 0.5 * g.overlap;
+      g.lever_j = 0.0;
+      Vec3 spring = springs[q];
+      const ContactForce f = hertz_history(params[q], g, {rv[q], w[q], Vec3{}}, spring, dt);
+      const double ft_len = norm(f.force_i - f.normal_force * g.normal);
+      (ft_len >= params[q].friction * std::fabs(f.normal_force) * (1 - 1e-12) ? sliding
+                                                                              : sticking)++;
+      SCOPED_TRACE(::testing::Message() << "case " << first + q);
+      EXPECT_TRUE(same_bits(batch.fx[q], f.force_i.x)) << batch.fx[q] << " vs " << f.force_i.x;
+      EXPECT_TRUE(same_bits(batch.fy[q], f.force_i.y));
+      EXPECT_TRUE(same_bits(batch.fz[q], f.force_i.z));
+      EXPECT_TRUE(same_bits(batch.tx[q], f.torque_i.x));
+      EXPECT_TRUE(same_bits(batch.ty[q], f.torque_i.y));
+      EXPECT_TRUE(same_bits(batch.tz[q], f.torque_i.z));
+      EXPECT_TRUE(same_bits(batch.sx[q], spring.x));
+      EXPECT_TRUE(same_bits(batch.sy[q], spring.y));
+      EXPECT_TRUE(same_bits(batch.sz[q], spring.z));
+    }
+  }
+  EXPECT_GT(sliding, 50);
+  EXPECT_GT(sticking, 50);
 }
 
 TEST(HertzBatch, EmptyBatchDoesNothing) {
