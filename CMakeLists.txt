@@ -42,7 +42,7 @@ endfunction()
 
 intrude_module(core SOURCES src/intrude/core/particles.cpp src/intrude/core/material.cpp
                DEPS OpenMP::OpenMP_CXX)
-intrude_module(neighbor SOURCES src/intrude/neighbor/cell_grid.cpp src/intrude/neighbor/pair_list.cpp
+intrude_module(neighbor SOURCES src/intrude/neighbor/cell_grid.cpp src/intrude/neighbor/counting_sort.cpp src/intrude/neighbor/pair_list.cpp
                src/intrude/neighbor/periodic_images.cpp
                DEPS intrude_core)
 intrude_module(contact SOURCES src/intrude/contact/hertz_batch.cpp src/intrude/contact/batch_gather.cpp

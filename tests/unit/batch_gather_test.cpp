@@ -103,23 +103,46 @@ TEST(BatchGather, SplitEqualsThePairByPairSplit) {
     shape[j] = {shape[i].x + shape[i].r + shape[j].r, shape[i].y, shape[i].z, shape[j].r};
   }
   std::vector<std::uint32_t> t_vec(pairs + 16), a_vec(pairs + 16), t_ref(pairs + 16),
-      a_ref(pairs + 16);
-  std::uint32_t nt_vec = 0, na_vec = 0, nt_ref = 0, na_ref = 0;
+      a_ref(pairs + 16), s_vec(pairs + 16), s_ref(pairs + 16);
+  // The flags of the last split: random, so that about a quarter of the pairs separate now.
+  std::vector<std::uint8_t> was(pairs);
+  for (auto& f : was) f = u(rng) < 0.5;
+  std::vector<std::uint8_t> f_vec = was, f_ref = was;
+  std::uint32_t nt_vec = 0, na_vec = 0, nt_ref = 0, na_ref = 0, ns_vec = 0, ns_ref = 0;
   for (std::uint32_t kb = 0; kb < pairs; kb += 64) {
     const std::uint32_t ke = std::min<std::uint32_t>(kb + 64, pairs);
+    std::uint32_t ns = 0;  // per chunk, as World uses it
     split_candidates(true, kb, ke, 64, pairs - 1, owner.data(), partner.data(), shape.data(),
-                     motion.data(), spring.data(), t_vec.data(), nt_vec, a_vec.data(), na_vec);
+                     motion.data(), spring.data(), f_vec.data(), t_vec.data(), nt_vec,
+                     a_vec.data(), na_vec, s_vec.data() + ns_vec, ns);
+    ns_vec += ns;
+    ns = 0;
     split_candidates(false, kb, ke, 64, pairs - 1, owner.data(), partner.data(), shape.data(),
-                     motion.data(), spring.data(), t_ref.data(), nt_ref, a_ref.data(), na_ref);
+                     motion.data(), spring.data(), f_ref.data(), t_ref.data(), nt_ref,
+                     a_ref.data(), na_ref, s_ref.data() + ns_ref, ns);
+    ns_ref += ns;
   }
   ASSERT_EQ(nt_vec + na_vec, pairs);
   EXPECT_GT(nt_ref, pairs / 10);
   EXPECT_GT(na_ref, pairs / 10);
+  EXPECT_GT(ns_ref, pairs / 10);
   ASSERT_EQ(nt_vec, nt_ref);
   ASSERT_EQ(na_vec, na_ref);
+  ASSERT_EQ(ns_vec, ns_ref);
   t_vec.resize(nt_vec), t_ref.resize(nt_ref), a_vec.resize(na_vec), a_ref.resize(na_ref);
+  s_vec.resize(ns_vec), s_ref.resize(ns_ref);
   EXPECT_EQ(t_vec, t_ref);
   EXPECT_EQ(a_vec, a_ref);
+  EXPECT_EQ(s_vec, s_ref);
+  EXPECT_EQ(f_vec, f_ref);
+  // The flags are now whether each pair touches; separated are the pairs that touched before.
+  std::vector<std::uint8_t> flags(pairs, 0);
+  for (std::uint32_t k : t_ref) flags[k] = 1;
+  EXPECT_EQ(f_ref, flags);
+  std::vector<std::uint32_t> gone;
+  for (std::uint32_t k : a_ref)
+    if (was[k]) gone.push_back(k);
+  EXPECT_EQ(s_ref, gone);
   // The reference split is the definition: touching iff norm2(x_i - x_j) < (r_i + r_j)^2.
   for (std::uint32_t k : t_ref) {
     const GrainShape &a = shape[owner[k]], &b = shape[partner[k]];

@@ -2,10 +2,14 @@
 // spatial re-sorting of particle slots.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <numeric>
+#include <omp.h>
 #include <random>
 #include <set>
 
 #include "../support/scenes.hpp"
+#include "intrude/neighbor/counting_sort.hpp"
 #include "intrude/neighbor/pair_list.hpp"
 
 namespace intrude {
@@ -20,6 +24,38 @@ std::set<std::pair<std::uint32_t, std::uint32_t>> pairs_of(const PairList& l) {
 
 // The tiled order is a permutation of all particles, goes column by column (each column of
 // tile x tile cells bottom to top), and is the plain cell order when one tile covers the grid.
+// The parallel counting sort against std::stable_sort, on one and on two threads, with empty
+// keys, a crowded key and sizes below and above the parallel threshold.
+TEST(CountingSort, EqualsStableSortOnAnyThreadCount) {
+  std::mt19937_64 rng(5);
+  for (std::size_t m : {0u, 1u, 17u, 5000u, 100003u}) {
+    const std::size_t nkeys = 1 + m / 3;
+    std::uniform_int_distribution<std::uint32_t> pick(0, static_cast<std::uint32_t>(nkeys - 1));
+    std::vector<std::uint32_t> key(m);
+    for (std::size_t q = 0; q < m; ++q) key[q] = q % 11 == 0 ? 0u : pick(rng);  // key 0 crowded
+    std::vector<std::uint32_t> expect(m);
+    std::iota(expect.begin(), expect.end(), 0u);
+    std::stable_sort(expect.begin(), expect.end(),
+                     [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+    for (int threads : {1, 2}) {
+      SCOPED_TRACE(::testing::Message() << "m " << m << ", " << threads << " threads");
+      const int before = omp_get_max_threads();
+      omp_set_num_threads(threads);
+      std::vector<std::uint32_t> offset, sorted;
+      CountingSortScratch scratch;
+      counting_sort(key.data(), m, nkeys, offset, sorted, scratch, 1000);
+      omp_set_num_threads(before);
+      ASSERT_EQ(offset.size(), nkeys + 1);
+      EXPECT_EQ(sorted, expect);
+      for (std::size_t c = 0; c < nkeys; ++c) {
+        ASSERT_LE(offset[c], offset[c + 1]);
+        for (std::uint32_t r = offset[c]; r < offset[c + 1]; ++r) ASSERT_EQ(key[sorted[r]], c);
+      }
+      EXPECT_EQ(offset[nkeys], m);
+    }
+  }
+}
+
 TEST(CellGrid, TiledOrderVisitsColumnsBottomUp) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(0.0, 0.05);

@@ -5,7 +5,9 @@
 #include "intrude/contact/batch_gather.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
+#include <cstring>
 #include <type_traits>
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
@@ -38,9 +40,10 @@ void gather8_scalar(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
                                              std::uint32_t k_last, const std::uint32_t* owner,
                                              const std::uint32_t* partner,
                                              const GrainShape* shape, const GrainMotion* motion,
-                                             const Vec3* spring, std::uint32_t* touching,
-                                             std::uint32_t& nt, std::uint32_t* apart,
-                                             std::uint32_t& na) {
+                                             const Vec3* spring, std::uint8_t* touched,
+                                             std::uint32_t* touching, std::uint32_t& nt,
+                                             std::uint32_t* apart, std::uint32_t& na,
+                                             std::uint32_t* separated, std::uint32_t& ns) {
   // The partner records a chunk ahead are fetched now: close in memory but spread over more
   // streams than the hardware prefetcher follows.
   const std::uint32_t k_ahead = std::min(k + ahead, k_last);
@@ -52,12 +55,29 @@ void gather8_scalar(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
   const GrainShape& gj = shape[partner[k]];
   const double rsum = gi.r + gj.r;
   const bool touch = norm2(Vec3{gi.x, gi.y, gi.z} - Vec3{gj.x, gj.y, gj.z}) < rsum * rsum;
+  const bool was = touched[k] != 0;
+  touched[k] = touch;
   // Written unconditionally and kept by advancing a count: whether a pair touches is close to
   // random, and a branch on it costs a misprediction about every other pair.
   touching[nt] = k;
   apart[na] = k;
+  separated[ns] = k;
   nt += touch;
   na += !touch;
+  ns += was & !touch;
+}
+
+// Byte q of kMaskBytes[m] is bit q of m: eight touched flags from a comparison mask.
+constexpr auto kMaskBytes = [] {
+  std::array<std::uint64_t, 256> t{};
+  for (unsigned m = 0; m < 256; ++m)
+    for (unsigned q = 0; q < 8; ++q) t[m] |= static_cast<std::uint64_t>((m >> q) & 1u) << (8 * q);
+  return t;
+}();
+
+// Bit q of the result is byte q of x (bytes 0 or 1): each byte's bit lands in the top byte once.
+inline unsigned bytes_to_mask(std::uint64_t x) {
+  return static_cast<unsigned>((x * 0x0102040810204080ULL) >> 56);
 }
 
 #ifdef INTRUDE_GATHER_AVX512
@@ -165,8 +185,9 @@ INTRUDE_AVX512 void split_avx512(std::uint32_t kb, std::uint32_t ke, std::uint32
                                  std::uint32_t k_last, const std::uint32_t* owner,
                                  const std::uint32_t* partner, const GrainShape* shape,
                                  const GrainMotion* motion, const Vec3* spring,
-                                 std::uint32_t* touching, std::uint32_t& nt,
-                                 std::uint32_t* apart, std::uint32_t& na) {
+                                 std::uint8_t* touched, std::uint32_t* touching,
+                                 std::uint32_t& nt, std::uint32_t* apart, std::uint32_t& na,
+                                 std::uint32_t* separated, std::uint32_t& ns) {
   std::uint32_t k = kb;
   for (; k + 8 <= ke; k += 8) {
     for (std::uint32_t q = 0; q < 8; ++q) {
@@ -197,9 +218,17 @@ INTRUDE_AVX512 void split_avx512(std::uint32_t kb, std::uint32_t ke, std::uint32
     const auto t = static_cast<std::uint32_t>(__builtin_popcount(touch));
     nt += t;
     na += 8 - t;
+    // The flags of the eight pairs as one 8-byte word; separations are rare.
+    std::uint64_t was;
+    std::memcpy(&was, touched + k, sizeof was);
+    std::memcpy(touched + k, &kMaskBytes[touch], sizeof was);
+    for (unsigned sep = bytes_to_mask(was) & ~static_cast<unsigned>(touch) & 0xFFu; sep;
+         sep &= sep - 1)
+      separated[ns++] = k + static_cast<std::uint32_t>(__builtin_ctz(sep));
   }
   for (; k < ke; ++k)
-    split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touching, nt, apart, na);
+    split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touched, touching, nt,
+              apart, na, separated, ns);
 }
 #endif
 
@@ -213,17 +242,19 @@ void split_candidates(bool vector, std::uint32_t kb, std::uint32_t ke, std::uint
                       std::uint32_t k_last,
                       const std::uint32_t* owner, const std::uint32_t* partner,
                       const GrainShape* shape, const GrainMotion* motion, const Vec3* spring,
-                      std::uint32_t* touching, std::uint32_t& nt, std::uint32_t* apart,
-                      std::uint32_t& na) {
+                      std::uint8_t* touched, std::uint32_t* touching, std::uint32_t& nt,
+                      std::uint32_t* apart, std::uint32_t& na, std::uint32_t* separated,
+                      std::uint32_t& ns) {
 #ifdef INTRUDE_GATHER_AVX512
   if (vector && batch_gather8_available()) {
-    split_avx512(kb, ke, ahead, k_last, owner, partner, shape, motion, spring, touching, nt,
-                 apart, na);
+    split_avx512(kb, ke, ahead, k_last, owner, partner, shape, motion, spring, touched,
+                 touching, nt, apart, na, separated, ns);
     return;
   }
 #endif
   for (std::uint32_t k = kb; k < ke; ++k)
-    split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touching, nt, apart, na);
+    split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touched, touching, nt,
+              apart, na, separated, ns);
 }
 
 bool batch_gather8_available() {

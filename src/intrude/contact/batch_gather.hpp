@@ -58,14 +58,17 @@ void batch_gather8(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
 
 // Splits the candidate pairs [kb, ke) into touching (|x_i - x_j| < r_i + r_j, tested exactly as
 // norm2(d) < (r_i + r_j)^2) and apart, appending their indices in list order at touching + nt
-// and apart + na (both advanced). Both arrays need 8 entries of room beyond what is appended.
-// The records of the partners `ahead` pairs later (clamped to k_last) and those pairs' springs
-// are prefetched. Eight pairs at a time with AVX-512 when `vector` and batch_gather8_available().
+// and apart + na (both advanced). touched[k] (0 or 1 per pair: touching at the last split) is
+// updated, and the pairs that touched then and are apart now are appended at separated + ns.
+// The three arrays need 8 entries of room beyond what is appended. The records of the partners
+// `ahead` pairs later (clamped to k_last) and those pairs' springs are prefetched. Eight pairs
+// at a time with AVX-512 when `vector` and batch_gather8_available().
 void split_candidates(bool vector, std::uint32_t kb, std::uint32_t ke, std::uint32_t ahead,
                       std::uint32_t k_last,
                       const std::uint32_t* owner, const std::uint32_t* partner,
                       const GrainShape* shape, const GrainMotion* motion, const Vec3* spring,
-                      std::uint32_t* touching, std::uint32_t& nt, std::uint32_t* apart,
-                      std::uint32_t& na);
+                      std::uint8_t* touched, std::uint32_t* touching, std::uint32_t& nt,
+                      std::uint32_t* apart, std::uint32_t& na, std::uint32_t* separated,
+                      std::uint32_t& ns);
 
 }  // namespace intrude

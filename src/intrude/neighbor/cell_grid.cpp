@@ -5,17 +5,26 @@
 #include <cmath>
 #include <limits>
 
+#include "intrude/neighbor/counting_sort.hpp"
+
 namespace intrude {
+
+namespace {
+constexpr std::size_t kParallelMin = 4096;  // smaller grids: no fork and join
+}  // namespace
 
 void CellGrid::build(const std::vector<Vec3>& position, double cell_size, std::size_t max_cells) {
   const std::size_t n = position.size();
-  Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
-          std::numeric_limits<double>::max()};
-  Vec3 hi{-lo.x, -lo.y, -lo.z};
-  for (const Vec3& x : position) {
-    lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
-    hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+  double lx = std::numeric_limits<double>::max(), ly = lx, lz = lx;
+  double hx = -lx, hy = -lx, hz = -lx;
+#pragma omp parallel for schedule(static) reduction(min : lx, ly, lz) \
+    reduction(max : hx, hy, hz) if (n >= kParallelMin)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = position[i];
+    lx = std::min(lx, x.x), ly = std::min(ly, x.y), lz = std::min(lz, x.z);
+    hx = std::max(hx, x.x), hy = std::max(hy, x.y), hz = std::max(hz, x.z);
   }
+  Vec3 lo{lx, ly, lz}, hi{hx, hy, hz};
   if (n == 0) lo = hi = {};
   double h = cell_size;
   for (;;) {
@@ -28,18 +37,12 @@ void CellGrid::build(const std::vector<Vec3>& position, double cell_size, std::s
   lo_ = lo;
   inv_h_ = 1.0 / h;
   const std::size_t ncell = static_cast<std::size_t>(nx_) * ny_ * nz_;
-  cell_start_.assign(ncell + 1, 0);
   particle_cell_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto c = static_cast<std::uint32_t>(cell_of(position[i]));
-    particle_cell_[i] = c;
-    ++cell_start_[c + 1];
-  }
-  for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
-  cell_particles_.resize(n);
-  fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i)
-    cell_particles_[fill_[particle_cell_[i]]++] = static_cast<std::uint32_t>(i);
+    particle_cell_[i] = static_cast<std::uint32_t>(cell_of(position[i]));
+  counting_sort(particle_cell_.data(), n, ncell, cell_start_, cell_particles_, scratch_,
+                kParallelMin);
 }
 
 std::vector<std::uint32_t> CellGrid::tiled_order(int tile) const {

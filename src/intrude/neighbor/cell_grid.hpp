@@ -1,11 +1,13 @@
-// Uniform cell grid over the particles' bounding box, filled by a counting sort. Used to build
-// Verlet lists and to order particles spatially; rebuilt at each neighbour-list rebuild.
+// Uniform cell grid over the particles' bounding box, filled by a stable counting sort (in
+// parallel, the same for any thread count). Used to build Verlet lists and to order particles
+// spatially; rebuilt at each neighbour-list rebuild.
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
 #include "intrude/core/vec3.hpp"
+#include "intrude/neighbor/counting_sort.hpp"
 
 namespace intrude {
 
@@ -38,7 +40,7 @@ class CellGrid {
   double inv_h_ = 1.0;
   int nx_ = 1, ny_ = 1, nz_ = 1;
   std::vector<std::uint32_t> cell_start_, cell_particles_, particle_cell_;
-  std::vector<std::uint32_t> fill_;  // working memory of build, kept between builds
+  CountingSortScratch scratch_;  // working memory of build, kept between builds
 };
 
 }  // namespace intrude

@@ -2,6 +2,8 @@
 // output) and tangential-history transfer across rebuilds.
 #include "intrude/neighbor/pair_list.hpp"
 
+#include "intrude/neighbor/counting_sort.hpp"
+
 #include <stdexcept>
 
 #include <algorithm>
@@ -19,18 +21,11 @@ long PairList::find(std::uint32_t i, std::uint32_t j) const {
 
 namespace {
 
-// n_partners: particles plus images (partners may be images).
-void build_reverse(PairList& out, std::vector<std::uint32_t>& fill, std::size_t n_partners) {
-  const std::size_t n = out.particles();
-  out.reverse_offset.assign(n_partners + 1, 0);
-  for (std::uint32_t j : out.partner) ++out.reverse_offset[j + 1];
-  for (std::size_t k = 0; k < n_partners; ++k) out.reverse_offset[k + 1] += out.reverse_offset[k];
-  out.reverse_pair.resize(out.partner.size());
-  fill.assign(out.reverse_offset.begin(), out.reverse_offset.end() - 1);
-  // Pairs are visited in ascending index order, so each particle's reverse entries ascend.
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::uint32_t k = out.offset[i]; k < out.offset[i + 1]; ++k)
-      out.reverse_pair[fill[out.partner[k]]++] = k;
+// n_partners: particles plus images (partners may be images). The pairs are sorted by partner,
+// stably, so each partner's reverse entries ascend.
+void build_reverse(PairList& out, CountingSortScratch& scratch, std::size_t n_partners) {
+  counting_sort(out.partner.data(), out.partner.size(), n_partners, out.reverse_offset,
+                out.reverse_pair, scratch);
   fill_reverse_slots(out);
 }
 
@@ -68,10 +63,13 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
   auto& count = scratch.count;
   count.assign(n + 1, 0);
 
+  int team = 1;  // the threads that searched: grain chunk t went to chunk_partner[t]
 #pragma omp parallel num_threads(nthreads)
   {
     const int t = omp_get_thread_num();
     const int nt = omp_get_num_threads();
+#pragma omp single
+    team = nt;
     const std::size_t lo = n * t / nt;
     const std::size_t hi = n * (t + 1) / nt;
     auto& mine = chunk_partner[t];
@@ -128,13 +126,16 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
   grow(out.reverse_pair, out.offset[n]);
   grow(out.reverse_slot, out.offset[n]);
   out.partner.resize(out.offset[n]);
-  std::size_t pos = 0;
-  for (const auto& c : chunk_partner) {
-    std::copy(c.begin(), c.end(), out.partner.begin() + static_cast<long>(pos));
-    pos += c.size();
+  out.spring.resize(out.offset[n]);
+  // Each thread's chunk goes where its first grain's pairs start (the chunks are consecutive).
+#pragma omp parallel for schedule(static) num_threads(nthreads)
+  for (int t = 0; t < team; ++t) {
+    const auto& c = chunk_partner[static_cast<std::size_t>(t)];
+    const std::uint32_t pos = out.offset[n * static_cast<std::size_t>(t) / static_cast<std::size_t>(team)];
+    std::copy(c.begin(), c.end(), out.partner.begin() + pos);
+    std::fill(out.spring.begin() + pos, out.spring.begin() + pos + c.size(), Vec3{});
   }
-  out.spring.assign(out.partner.size(), Vec3{});
-  build_reverse(out, scratch.fill, n_all);
+  build_reverse(out, scratch.sort, n_all);
 }
 
 void build_periodic_pair_list(std::vector<Vec3>& position, const std::vector<double>& radius,
@@ -165,8 +166,8 @@ void build_pair_list_brute_force(const std::vector<Vec3>& position,
     out.offset[i + 1] = static_cast<std::uint32_t>(out.partner.size());
   }
   out.spring.assign(out.partner.size(), Vec3{});
-  std::vector<std::uint32_t> fill;
-  build_reverse(out, fill, n);
+  CountingSortScratch scratch;
+  build_reverse(out, scratch, n);
 }
 
 void transfer_springs(const PairList& old, const std::vector<std::uint32_t>& old_of_new,

@@ -8,6 +8,7 @@
 
 #include "intrude/core/vec3.hpp"
 #include "intrude/neighbor/cell_grid.hpp"
+#include "intrude/neighbor/counting_sort.hpp"
 #include "intrude/neighbor/periodic_images.hpp"
 
 namespace intrude {
@@ -47,7 +48,8 @@ void for_each_overlap(const PairList& list, const std::vector<Vec3>& position,
 // measured, the neighbour stage on 2 threads went 0.34 -> 0.28 s per 300 steps at 107 k grains).
 struct PairListScratch {
   std::vector<std::vector<std::uint32_t>> chunk_partner;  // per thread
-  std::vector<std::uint32_t> count, fill;
+  std::vector<std::uint32_t> count;
+  CountingSortScratch sort;  // the reverse index
 };
 
 // Builds the list from a grid built over the same positions; cell size >= 2 r_max + skin.

@@ -351,6 +351,7 @@ void World::index_lists() {
   for (std::uint32_t p : boundary_.particle) ++boundary_offset_[p + 1];
   for (std::size_t i = 0; i < n; ++i) boundary_offset_[i + 1] += boundary_offset_[i];
   pair_owner_.resize(pairs_.pairs());
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i)
     std::fill(pair_owner_.begin() + pairs_.offset[i], pair_owner_.begin() + pairs_.offset[i + 1],
               static_cast<std::uint32_t>(i));
@@ -492,11 +493,11 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
       // With the vector gather, touching pairs are taken eight at a time; fewer than eight left
       // at the end of a chunk wait at the front of `touching` for the next one (the contacts
       // keep their list order, so the results do not change).
-      std::uint32_t touching[kChunk + 16], apart[kChunk + 8];  // 8 of room for split_candidates
+      std::uint32_t touching[kChunk + 16], apart[kChunk + 8], separated[kChunk + 8];
       std::uint32_t pending = 0;
+      std::uint8_t* const touched = touched_.data();
       const auto gather_one = [&](std::uint32_t k) {
         if (batch.size == HertzBatch::kCapacity) flush(batch, b1);
-        touched_[k] = 1;
         const std::size_t s = batch.size++;
         batch_gather1(batch, s, k, owner, partner, shape, motion, spring);
         if (!uniform) {
@@ -508,17 +509,17 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
       };
       for (std::uint32_t kb = k_begin; kb < k_end; kb += kChunk) {
         const std::uint32_t ke = std::min(kb + kChunk, k_end);
-        std::uint32_t nt = pending, na = 0;
+        std::uint32_t nt = pending, na = 0, ns = 0;
         split_candidates(settings.vector_gather, kb, ke, kChunk, k_end - 1, owner, partner,
-                         shape, motion, spring, touching, nt, apart, na);
+                         shape, motion, spring, touched, touching, nt, apart, na, separated, ns);
         // A pair apart now and at the last pass has a zero spring and zero entries already:
         // only pairs that have just separated are cleared (writing zeros over zeros into the
-        // scattered reverse entries cost a quarter of the stage).
-        for (std::uint32_t q = 0; q < na; ++q) {
-          const std::uint32_t k = apart[q];
-          if (record) contact_force_[k] = {};  // may be stale from passes that did not record
-          if (!touched_[k]) continue;
-          touched_[k] = 0;
+        // scattered reverse entries cost a quarter of the stage; testing each pair apart for
+        // it, 3 % of the run, before the split did it eight pairs at a time).
+        if (record)  // may be stale from passes that did not record
+          for (std::uint32_t q = 0; q < na; ++q) contact_force_[apart[q]] = {};
+        for (std::uint32_t q = 0; q < ns; ++q) {
+          const std::uint32_t k = separated[q];
           pairs_.spring[k] = {};
           if (partner[k] >= b1) cross_force_[slot[k]] = cross_torque_j_[slot[k]] = {};
         }
@@ -526,7 +527,6 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
           std::uint32_t q = 0;
           for (; q + 8 <= nt; q += 8) {
             if (batch.size + 8 > HertzBatch::kCapacity) flush(batch, b1);
-            for (std::uint32_t u = q; u < q + 8; ++u) touched_[touching[u]] = 1;
             batch_gather8(batch, batch.size, touching + q, owner, partner, shape, motion, spring);
             batch.size += 8;
           }
@@ -546,34 +546,58 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
 
   times_.pair += seconds_since(t0);
 
-  // Wall and rod contacts, one per boundary candidate (they only read the particles).
+  // Wall and rod contacts, one per boundary candidate (they only read the particles): the
+  // closest point per candidate, then the touching ones in SIMD batches like the pairs.
   t0 = Clock::now();
   const std::size_t ne = boundary_.size();
-#pragma omp parallel for schedule(static) if (ne >= kParallelMin)
-  for (std::size_t e = 0; e < ne; ++e) {
-    const std::uint32_t p = boundary_.particle[e];
-    const Body& body = bodies[boundary_.body[e]];
-    const SurfacePoint sp = closest_point(body.shape, x[p]);
-    const double overlap = rad[p] - sp.distance;
-    if (overlap <= 0.0) {
-      boundary_.spring[e] = {};
-      boundary_force_[e] = boundary_torque_[e] = boundary_body_torque_[e] = {};
-      continue;
+  if (wall_batches_.size() < static_cast<std::size_t>(max_threads))
+    wall_batches_.resize(max_threads);
+  const auto flush_walls = [&](WallBatch& b) {
+    hertz_wall_batch(b, dt);
+    for (std::size_t q = 0; q < b.size; ++q) {
+      const std::uint32_t e = b.entry[q], p = boundary_.particle[e];
+      const Body& body = bodies[boundary_.body[e]];
+      const Vec3 f{b.fx[q], b.fy[q], b.fz[q]};
+      const Vec3 normal{b.nx[q], b.ny[q], b.nz[q]};
+      const double overlap = b.radius[q] - b.distance[q];
+      const double lever_i = b.radius[q] - 0.5 * overlap;  // as in the kernel
+      boundary_.spring[e] = {b.sx[q], b.sy[q], b.sz[q]};
+      boundary_force_[e] = f;
+      boundary_torque_[e] = {b.tx[q], b.ty[q], b.tz[q]};
+      const Vec3 contact_point = x[p] - lever_i * normal;
+      boundary_body_torque_[e] = cross(contact_point - body.reference, -f);
     }
-    ContactGeometry g;
-    g.normal = sp.normal;
-    g.overlap = overlap;
-    g.effective_radius = rad[p];  // body of infinite radius and mass
-    g.effective_mass = mass[p];
-    g.lever_i = rad[p] - 0.5 * overlap;
-    g.lever_j = 0.0;  // bodies do not rotate
-    const ContactKinematics kin{v[p] - body.velocity, w[p], Vec3{}};
-    const ContactForce cf =
-        hertz_history(materials.pair(mat[p], body.material), g, kin, boundary_.spring[e], dt);
-    boundary_force_[e] = cf.force_i;
-    boundary_torque_[e] = cf.torque_i;
-    const Vec3 contact_point = x[p] - g.lever_i * g.normal;
-    boundary_body_torque_[e] = cross(contact_point - body.reference, -cf.force_i);
+    b.size = 0;
+  };
+#pragma omp parallel if (ne >= kParallelMin)
+  {
+    WallBatch& batch = wall_batches_[static_cast<std::size_t>(omp_get_thread_num())];
+    batch.size = 0;
+#pragma omp for schedule(static) nowait
+    for (std::size_t e = 0; e < ne; ++e) {
+      const std::uint32_t p = boundary_.particle[e];
+      const Body& body = bodies[boundary_.body[e]];
+      const SurfacePoint sp = closest_point(body.shape, x[p]);
+      if (rad[p] - sp.distance <= 0.0) {
+        boundary_.spring[e] = {};
+        boundary_force_[e] = boundary_torque_[e] = boundary_body_torque_[e] = {};
+        continue;
+      }
+      const std::size_t q = batch.size++;
+      batch.nx[q] = sp.normal.x, batch.ny[q] = sp.normal.y, batch.nz[q] = sp.normal.z;
+      batch.radius[q] = rad[p], batch.distance[q] = sp.distance, batch.mass[q] = mass[p];
+      const Vec3 rv = v[p] - body.velocity;
+      batch.rvx[q] = rv.x, batch.rvy[q] = rv.y, batch.rvz[q] = rv.z;
+      batch.wx[q] = w[p].x, batch.wy[q] = w[p].y, batch.wz[q] = w[p].z;
+      const PairParams& pp = materials.pair(mat[p], body.material);
+      batch.youngs[q] = pp.effective_youngs, batch.shear[q] = pp.effective_shear;
+      batch.beta[q] = pp.beta, batch.friction[q] = pp.friction;
+      const Vec3& s0 = boundary_.spring[e];
+      batch.sx[q] = s0.x, batch.sy[q] = s0.y, batch.sz[q] = s0.z;
+      batch.entry[q] = static_cast<std::uint32_t>(e);
+      if (batch.size == WallBatch::kCapacity) flush_walls(batch);
+    }
+    flush_walls(batch);
   }
   for (Body& b : bodies) b.force = b.torque = {};
   for (std::size_t e = 0; e < ne; ++e) {
@@ -679,14 +703,14 @@ std::size_t World::memory_bytes() const {
     b += bytes_of(l->offset) + bytes_of(l->partner) + bytes_of(l->spring) +
          bytes_of(l->reverse_offset) + bytes_of(l->reverse_pair) + bytes_of(l->reverse_slot);
   for (const auto& c : pair_scratch_.chunk_partner) b += bytes_of(c);
-  b += bytes_of(pair_scratch_.count) + bytes_of(pair_scratch_.fill);
+  b += bytes_of(pair_scratch_.count) + bytes_of(pair_scratch_.sort.count);
   b += bytes_of(boundary_.particle) + bytes_of(boundary_.body) + bytes_of(boundary_.spring) +
        bytes_of(boundary_offset_) + bytes_of(pair_owner_);
   b += bytes_of(position_at_build_) + bytes_of(contact_force_) + bytes_of(cross_force_) + bytes_of(cross_torque_j_) +
        bytes_of(touched_) + bytes_of(boundary_force_) + bytes_of(boundary_torque_) +
        bytes_of(boundary_body_torque_);
   b += bytes_of(grid_.cell_start()) + bytes_of(grid_.cell_particles()) + bytes_of(grid_.particle_cell());
-  b += bytes_of(batches_) + bytes_of(shape_) + bytes_of(motion_);
+  b += bytes_of(batches_) + bytes_of(wall_batches_) + bytes_of(shape_) + bytes_of(motion_);
   b += bytes_of(images_.owner) + bytes_of(images_.shift) + bytes_of(images_.offset) +
        bytes_of(position_images_) + bytes_of(radius_images_);
   return b;

@@ -170,6 +170,7 @@ class World {
   bool packed_ = false;  // shape_ and motion_ hold the current state
   bool single_material_ = false;  // all particles share one material (index_lists)
   std::vector<HertzBatch> batches_;  // one contact batch per OpenMP thread (reused)
+  std::vector<WallBatch> wall_batches_;  // the same for wall and rod contacts
   // Which thread runs which blocks: thread t runs blocks [block_split_[t], block_split_[t+1])
   // in every block loop (kick and drift, contact loop, final pass), so that it finds its
   // particles in its cache. The split follows the threads' measured speed in the contact loop
