@@ -113,7 +113,7 @@ def children_cpu():
     return r.ru_utime + r.ru_stime
 
 
-QUIET = dict(threshold=0.25, max_wait=60.0, waited=0.0, nice=0)
+QUIET = dict(threshold=0.25, max_wait=60.0, waited=0.0, nice=0, pin=0)
 
 
 def _raise_priority():
@@ -122,6 +122,14 @@ def _raise_priority():
             os.nice(QUIET["nice"])
         except OSError:
             pass          # not root: run at the normal priority
+
+
+def _one_core():
+    """1-core runs of both codes on the same CPU (QUIET['pin']): this machine's two vCPUs have
+    run up to 1.6x apart in speed, so an unpinned run's speed depends on where it lands."""
+    _raise_priority()
+    if QUIET["pin"] >= 0:
+        os.sched_setaffinity(0, {QUIET["pin"]})
 
 
 def wait_quiet():
@@ -143,14 +151,14 @@ def wait_quiet():
     return load
 
 
-def measured(cmd, log):
-    """Run cmd (stdout+stderr to log) once the machine is quiet; returns (process wall s,
-    other processes' CPU in cores while it ran)."""
+def measured(cmd, log, cores):
+    """Run cmd (stdout+stderr to log) once the machine is quiet, on one pinned CPU if
+    cores == 1; returns (process wall s, other processes' CPU in cores while it ran)."""
     wait_quiet()
     b0, c0, t0 = busy_seconds(), children_cpu(), time.perf_counter()
     with open(log, "w") as f:
         rc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, cwd=REPO,
-                            preexec_fn=_raise_priority).returncode
+                            preexec_fn=_one_core if cores == 1 else _raise_priority).returncode
     wall = time.perf_counter() - t0
     other = max(0.0, (busy_seconds() - b0) - (children_cpu() - c0)) / wall
     if rc != 0:
@@ -175,7 +183,7 @@ def run_intrude(args, case, seed, threads, out, snapshots=True):
     for s in sets:
         cmd += ["--set", s]
     cmd += ["--out", str(out), "--quiet"]
-    wall, other = measured(cmd, out.parent / f"{out.name}.log")
+    wall, other = measured(cmd, out.parent / f"{out.name}.log", threads)
     s = json.loads((out / "summary.json").read_text())
     intr = s.get("intrusion", {})
     bed = s.get("bed", {})
@@ -206,7 +214,7 @@ def run_lig(args, case, seed, np_, run_dir, out):
         shutil.rmtree(out)
     cmd = [sys.executable, str(RUN_LIGGGHTS), str(run_dir), "--out", str(out), "--np", str(np_)]
     out.parent.mkdir(parents=True, exist_ok=True)
-    wall, other = measured(cmd, out.parent / f"{out.name}.log")
+    wall, other = measured(cmd, out.parent / f"{out.name}.log", np_)
     s = json.loads((out / "summary.json").read_text())
     text = (out / "liggghts.out").read_text()
     warnings = sorted(set(l.strip() for l in text.splitlines() if "WARNING" in l))
@@ -399,7 +407,8 @@ def report(args, results, meta):
               f"- total run time of the command: {meta['elapsed_s'] / 60:.1f} min, of which "
               f"{meta['quiet_wait_s'] / 60:.1f} min waiting before runs for the other processes to use "
               f"< {QUIET['threshold']} cores (at most {QUIET['max_wait']:.0f} s per run); all runs at nice "
-              f"{QUIET['nice']}; a timing run during which the other processes used > {args.disturbed} cores "
+              f"{QUIET['nice']}; 1-core runs of both codes pinned to "
+              f"{'CPU %d' % QUIET['pin'] if QUIET['pin'] >= 0 else 'no CPU'}; a timing run during which the other processes used > {args.disturbed} cores "
               f"was repeated up to {args.retries} times, the least disturbed attempt counts",
               "",
               "W = work of both rods from depth 0 (bed surface) to the final depth, as each code reports it "
@@ -498,6 +507,8 @@ def main(argv=None):
                     help="before each run wait until other processes use < this many cores (0.25)")
     ap.add_argument("--quiet-max-wait", type=float, default=60.0,
                     help="longest wait for a quiet machine before a run, s (60)")
+    ap.add_argument("--pin", type=int, default=0,
+                    help="CPU for every 1-core run of both codes (0; -1: not pinned)")
     ap.add_argument("--nice", type=int, default=-10,
                     help="nice increment of the runs (-10 as root: the timed codes get the cores "
                          "ahead of other normal-priority processes; 0 = as is)")
@@ -506,12 +517,13 @@ def main(argv=None):
                          "repeated (0.15)")
     ap.add_argument("--retries", type=int, default=2, help="repeats of a disturbed timing run (2)")
     args = ap.parse_args(argv)
-    QUIET.update(threshold=args.quiet_threshold, max_wait=args.quiet_max_wait, nice=args.nice)
+    QUIET.update(threshold=args.quiet_threshold, max_wait=args.quiet_max_wait, nice=args.nice,
+                 pin=args.pin)
     if args.from_json:
         d = json.loads(args.from_json.read_text())
         meta, results = d["meta"], d["results"]
         st = meta.get("settings", {})
-        QUIET.update({k: st[k] for k in ("threshold", "max_wait", "nice") if k in st})
+        QUIET.update({k: st[k] for k in ("threshold", "max_wait", "nice", "pin") if k in st})
         args.disturbed, args.retries = st.get("disturbed", args.disturbed), st.get("retries", args.retries)
         meta["rendered_from"] = str(args.from_json)
         if args.notes:
@@ -552,7 +564,7 @@ def main(argv=None):
     meta["uptime_after"] = uptime()
     meta["elapsed_s"] = time.perf_counter() - t_start
     meta["quiet_wait_s"] = QUIET["waited"]
-    meta["settings"] = dict(threshold=QUIET["threshold"], max_wait=QUIET["max_wait"], nice=QUIET["nice"],
+    meta["settings"] = dict(threshold=QUIET["threshold"], max_wait=QUIET["max_wait"], nice=QUIET["nice"], pin=QUIET["pin"],
                             disturbed=args.disturbed, retries=args.retries)
     if args.notes:
         meta["notes"] = args.notes.read_text()
