@@ -28,6 +28,21 @@ bool same_bits(double a, double b) {
   return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
 }
 
+// Lane q of three lane arrays equals v bit for bit.
+void expect_lane_bits(const double* x, const double* y, const double* z, std::size_t q,
+                      const Vec3& v) {
+  EXPECT_TRUE(same_bits(x[q], v.x)) << x[q] << " vs " << v.x;
+  EXPECT_TRUE(same_bits(y[q], v.y)) << y[q] << " vs " << v.y;
+  EXPECT_TRUE(same_bits(z[q], v.z)) << z[q] << " vs " << v.z;
+}
+
+// Which side of the Coulomb cap the scalar kernel's result is on.
+void count_regime(const ContactForce& f, const Vec3& normal, double friction, int& sliding,
+                  int& sticking) {
+  const double ft_len = norm(f.force_i - f.normal_force * normal);
+  (ft_len >= friction * std::fabs(f.normal_force) * (1 - 1e-12) ? sliding : sticking)++;
+}
+
 Vec3 random_vec(std::mt19937_64& rng, double scale) {
   std::uniform_real_distribution<double> u(-scale, scale);
   return {u(rng), u(rng), u(rng)};
@@ -103,22 +118,12 @@ void expect_bitwise_equal(std::size_t count, std::uint64_t seed, int& sliding, i
       const Case& k = cases[first + q];
       Vec3 spring = k.spring;
       const ContactForce f = hertz_history(k.params, k.geometry, k.kinematics, spring, dt);
-      const double ft_len = norm(f.force_i - f.normal_force * k.geometry.normal);
-      (ft_len >= k.params.friction * std::fabs(f.normal_force) * (1 - 1e-12) ? sliding
-                                                                             : sticking)++;
+      count_regime(f, k.geometry.normal, k.params.friction, sliding, sticking);
       SCOPED_TRACE(::testing::Message() << "case " << first + q);
-      EXPECT_TRUE(same_bits(batch.fx[q], f.force_i.x)) << batch.fx[q] << " vs " << f.force_i.x;
-      EXPECT_TRUE(same_bits(batch.fy[q], f.force_i.y));
-      EXPECT_TRUE(same_bits(batch.fz[q], f.force_i.z));
-      EXPECT_TRUE(same_bits(batch.tix[q], f.torque_i.x));
-      EXPECT_TRUE(same_bits(batch.tiy[q], f.torque_i.y));
-      EXPECT_TRUE(same_bits(batch.tiz[q], f.torque_i.z));
-      EXPECT_TRUE(same_bits(batch.tjx[q], f.torque_j.x));
-      EXPECT_TRUE(same_bits(batch.tjy[q], f.torque_j.y));
-      EXPECT_TRUE(same_bits(batch.tjz[q], f.torque_j.z));
-      EXPECT_TRUE(same_bits(batch.sx[q], spring.x));
-      EXPECT_TRUE(same_bits(batch.sy[q], spring.y));
-      EXPECT_TRUE(same_bits(batch.sz[q], spring.z));
+      expect_lane_bits(batch.fx, batch.fy, batch.fz, q, f.force_i);
+      expect_lane_bits(batch.tix, batch.tiy, batch.tiz, q, f.torque_i);
+      expect_lane_bits(batch.tjx, batch.tjy, batch.tjz, q, f.torque_j);
+      expect_lane_bits(batch.sx, batch.sy, batch.sz, q, spring);
     }
   }
 }
@@ -185,19 +190,11 @@ TEST(HertzBatch, WallKernelMatchesScalarKernelBitForBit) {
       g.lever_j = 0.0;
       Vec3 spring = springs[q];
       const ContactForce f = hertz_history(params[q], g, {rv[q], w[q], Vec3{}}, spring, dt);
-      const double ft_len = norm(f.force_i - f.normal_force * g.normal);
-      (ft_len >= params[q].friction * std::fabs(f.normal_force) * (1 - 1e-12) ? sliding
-                                                                              : sticking)++;
+      count_regime(f, g.normal, params[q].friction, sliding, sticking);
       SCOPED_TRACE(::testing::Message() << "case " << first + q);
-      EXPECT_TRUE(same_bits(batch.fx[q], f.force_i.x)) << batch.fx[q] << " vs " << f.force_i.x;
-      EXPECT_TRUE(same_bits(batch.fy[q], f.force_i.y));
-      EXPECT_TRUE(same_bits(batch.fz[q], f.force_i.z));
-      EXPECT_TRUE(same_bits(batch.tx[q], f.torque_i.x));
-      EXPECT_TRUE(same_bits(batch.ty[q], f.torque_i.y));
-      EXPECT_TRUE(same_bits(batch.tz[q], f.torque_i.z));
-      EXPECT_TRUE(same_bits(batch.sx[q], spring.x));
-      EXPECT_TRUE(same_bits(batch.sy[q], spring.y));
-      EXPECT_TRUE(same_bits(batch.sz[q], spring.z));
+      expect_lane_bits(batch.fx, batch.fy, batch.fz, q, f.force_i);
+      expect_lane_bits(batch.tx, batch.ty, batch.tz, q, f.torque_i);
+      expect_lane_bits(batch.sx, batch.sy, batch.sz, q, spring);
     }
   }
   EXPECT_GT(sliding, 50);
