@@ -5,8 +5,6 @@
 #include <cmath>
 #include <limits>
 
-#include "intrude/neighbor/counting_sort.hpp"
-
 namespace intrude {
 
 namespace {

@@ -3,7 +3,6 @@
 // thread places its range. With one thread this is the plain serial counting sort.
 #include "intrude/neighbor/counting_sort.hpp"
 
-#include <algorithm>
 #include <omp.h>
 
 namespace intrude {
@@ -12,13 +11,14 @@ void counting_sort(const std::uint32_t* key, std::size_t m, std::size_t nkeys,
                    std::vector<std::uint32_t>& offset, std::vector<std::uint32_t>& sorted,
                    CountingSortScratch& scratch, std::size_t parallel_min) {
   const int nt = m >= parallel_min ? omp_get_max_threads() : 1;
-  const auto team = static_cast<std::size_t>(nt);
   auto& count = scratch.count;
-  count.assign(team * nkeys, 0);
+  count.assign(static_cast<std::size_t>(nt) * nkeys, 0);
   offset.resize(nkeys + 1);
   sorted.resize(m);
 #pragma omp parallel num_threads(nt)
   {
+    // The team OpenMP gave (fewer than nt when nested, say): the ranges are cut for it.
+    const auto team = static_cast<std::size_t>(omp_get_num_threads());
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t lo = m * t / team, hi = m * (t + 1) / team;
     std::uint32_t* const mine = count.data() + t * nkeys;

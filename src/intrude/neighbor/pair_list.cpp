@@ -2,8 +2,6 @@
 // output) and tangential-history transfer across rebuilds.
 #include "intrude/neighbor/pair_list.hpp"
 
-#include "intrude/neighbor/counting_sort.hpp"
-
 #include <stdexcept>
 
 #include <algorithm>
