@@ -110,6 +110,45 @@ TEST(PairList, BuildIntoUsedListEqualsFreshBuild) {
   for (const Vec3& s : used.spring) EXPECT_EQ(norm2(s), 0.0);
 }
 
+// The candidates tested eight at a time give exactly the list of the one-by-one test (same
+// pairs, same order), on 1 and 2 threads: crowded rows of cells (several vectors per row),
+// sparse ones (empty rows, partial vectors), polydisperse radii, pairs at exactly the reach.
+TEST(PairList, VectorSearchEqualsOneByOneSearch) {
+  if (!vector_pair_search_available()) GTEST_SKIP() << "no AVX-512 search on this build or CPU";
+  const int before = omp_get_max_threads();
+  for (const int seed : {1, 2, 3}) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 0.02), ur(0.0004, 0.0012);
+    std::vector<Vec3> x;
+    std::vector<double> r;
+    const int n = seed == 3 ? 300 : 3000;  // seed 3: sparse
+    for (int i = 0; i < n; ++i) {
+      x.push_back({u(rng), u(rng), (seed == 2 ? 0.5 : 2.0) * u(rng)});  // seed 2: crowded
+      r.push_back(ur(rng));
+    }
+    // A few pairs whose distance is exactly r_i + r_j + skin (kept by neither test: strict <).
+    const double skin = 0.00025;
+    for (int q = 0; q < 20; ++q) {
+      x.push_back(x[q] + Vec3{r[q] + r[q] + skin, 0.0, 0.0});
+      r.push_back(r[q]);
+    }
+    CellGrid grid;
+    grid.build(x, 2 * 0.0012 + skin);
+    for (const int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      PairList one, eight;
+      PairListScratch s1, s8;
+      s1.vector_search = false;
+      build_pair_list(grid, x, r, skin, one, s1);
+      build_pair_list(grid, x, r, skin, eight, s8);
+      EXPECT_GT(one.pairs(), seed == 3 ? 10u : 1000u);
+      EXPECT_EQ(eight.offset, one.offset) << "seed " << seed << ", " << threads << " threads";
+      EXPECT_EQ(eight.partner, one.partner) << "seed " << seed << ", " << threads << " threads";
+    }
+  }
+  omp_set_num_threads(before);
+}
+
 TEST(PairList, MatchesBruteForceForPolydisperseParticles) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0.0, 0.02), ur(0.0004, 0.0012);

@@ -7,7 +7,67 @@
 #include <algorithm>
 #include <omp.h>
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define INTRUDE_SEARCH_AVX512 1
+// GCC 12's AVX-512 headers initialise their undefined vectors from themselves.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#endif
+
 namespace intrude {
+
+namespace {
+
+#ifdef INTRUDE_SEARCH_AVX512
+bool search_avx512_available() {
+  static const bool available =
+      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+  return available;
+}
+
+// The partners of grain i among the cell-ordered candidates [s0, s1) of one row of cells,
+// eight at a time: the scalar test below lane by lane (d = x_j - x_i, (dx dx + dy dy) + dz dz
+// against ((r_i + skin) + r_j)^2, j > i), the kept indices appended at out + m in candidate
+// order. out needs 8 entries of room beyond what is kept. Returns the new m.
+__attribute__((target("avx512f,avx512vl"))) std::size_t row_partners_avx512(
+    const double* cx, const double* cy, const double* cz, const double* cr,
+    const std::uint32_t* cells, std::uint32_t s0, std::uint32_t s1, const Vec3& xi, double ri,
+    std::uint32_t i, std::uint32_t* out, std::size_t m) {
+  const __m512d vx = _mm512_set1_pd(xi.x), vy = _mm512_set1_pd(xi.y), vz = _mm512_set1_pd(xi.z);
+  const __m512d vr = _mm512_set1_pd(ri);
+  const __m256i vi = _mm256_set1_epi32(static_cast<int>(i));
+  for (std::uint32_t s = s0; s < s1; s += 8) {
+    const std::uint32_t left = s1 - s;
+    const __mmask8 lane = left >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << left) - 1u);
+    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(lane, cx + s), vx);
+    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(lane, cy + s), vy);
+    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(lane, cz + s), vz);
+    const __m512d reach = _mm512_add_pd(vr, _mm512_maskz_loadu_pd(lane, cr + s));
+    const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                     _mm512_mul_pd(dz, dz));
+    const __m256i j = _mm256_maskz_loadu_epi32(lane, cells + s);
+    const __mmask8 keep = _mm512_mask_cmp_pd_mask(lane, d2, _mm512_mul_pd(reach, reach), _CMP_LT_OQ) &
+                          _mm256_cmpgt_epu32_mask(j, vi);
+    // Compressed in a register and stored whole (a compressing store to memory is slow on
+    // some CPUs); the lanes past the kept ones are overwritten by the next row.
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), _mm256_maskz_compress_epi32(keep, j));
+    m += static_cast<std::size_t>(__builtin_popcount(keep));
+  }
+  return m;
+}
+#endif
+
+}  // namespace
+
+bool vector_pair_search_available() {
+#ifdef INTRUDE_SEARCH_AVX512
+  return search_avx512_available();
+#else
+  return false;
+#endif
+}
 
 long PairList::find(std::uint32_t i, std::uint32_t j) const {
   const auto first = partner.begin() + offset[i];
@@ -61,6 +121,19 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
   auto& count = scratch.count;
   count.assign(n + 1, 0);
 
+  bool vector = false;
+#ifdef INTRUDE_SEARCH_AVX512
+  vector = scratch.vector_search && !images && search_avx512_available();
+#endif
+  if (vector) {
+    scratch.cell_x.resize(n_all), scratch.cell_y.resize(n_all);
+    scratch.cell_z.resize(n_all), scratch.cell_r.resize(n_all);
+  }
+  double* const cell_x = scratch.cell_x.data();
+  double* const cell_y = scratch.cell_y.data();
+  double* const cell_z = scratch.cell_z.data();
+  double* const cell_r = scratch.cell_r.data();
+
   int team = 1;  // the threads that searched: grain chunk t went to chunk_partner[t]
 #pragma omp parallel num_threads(nthreads)
   {
@@ -68,6 +141,14 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
     const int nt = omp_get_num_threads();
 #pragma omp single
     team = nt;
+    if (vector) {
+#pragma omp for schedule(static)
+      for (std::size_t s = 0; s < n_all; ++s) {
+        const std::uint32_t j = cells[s];
+        cell_x[s] = position[j].x, cell_y[s] = position[j].y, cell_z[s] = position[j].z;
+        cell_r[s] = radius[j];
+      }
+    }
     const std::size_t lo = n * t / nt;
     const std::size_t hi = n * (t + 1) / nt;
     auto& mine = chunk_partner[t];
@@ -95,7 +176,14 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
           if (y < 0 || y >= grid.ny()) continue;
           const std::uint32_t s0 = start[grid.index(x0, y, z)];
           const std::uint32_t s1 = start[grid.index(x1, y, z) + 1];
-          if (local.size() < m + (s1 - s0)) local.resize(2 * (m + (s1 - s0)));
+          if (local.size() < m + (s1 - s0) + 8) local.resize(2 * (m + (s1 - s0) + 8));
+#ifdef INTRUDE_SEARCH_AVX512
+          if (vector) {
+            m = row_partners_avx512(cell_x, cell_y, cell_z, cell_r, cells.data(), s0, s1, xi, ri,
+                                    static_cast<std::uint32_t>(i), local.data(), m);
+            continue;
+          }
+#endif
           for (std::uint32_t s = s0; s < s1; ++s) {
             const std::uint32_t j = cells[s];
             const double reach = ri + radius[j];
@@ -201,3 +289,7 @@ void transfer_springs(const PairList& old, const std::vector<std::uint32_t>& old
 }
 
 }  // namespace intrude
+
+#ifdef INTRUDE_SEARCH_AVX512
+#pragma GCC diagnostic pop
+#endif

@@ -50,7 +50,17 @@ struct PairListScratch {
   std::vector<std::vector<std::uint32_t>> chunk_partner;  // per thread
   std::vector<std::uint32_t> count;
   CountingSortScratch sort;  // the reverse index
+  // The positions and radii in the grid's cell order (x, y, z, r as separate arrays), so that
+  // the candidates of a row of cells are consecutive and are tested eight at a time (AVX-512).
+  std::vector<double> cell_x, cell_y, cell_z, cell_r;
+  // false: the candidates one by one (the reference the vector search is tested against; also
+  // the path of CPUs without AVX-512, sanitizer builds and periodic worlds).
+  bool vector_search = true;
 };
+
+// True when build_pair_list tests candidates eight at a time here (AVX-512 F and VL, not a
+// sanitizer build), checked once.
+bool vector_pair_search_available();
 
 // Builds the list from a grid built over the same positions; cell size >= 2 r_max + skin.
 // Springs are zero. Every array of `out` is overwritten; their capacities are reused and grown
