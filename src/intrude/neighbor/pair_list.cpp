@@ -59,6 +59,86 @@ __attribute__((target("avx512f,avx512vl"))) std::size_t row_partners_avx512(
 }
 #endif
 
+struct SearchInput {
+  const CellGrid& grid;
+  const std::vector<Vec3>& position;
+  const std::vector<double>& radius;
+  double skin;
+  std::size_t n;                      // grains (the rest of position are images)
+  const std::uint32_t* image_owner;   // with images
+  const double *cell_x, *cell_y, *cell_z, *cell_r;  // cell-ordered copies (vector search)
+};
+
+// The partners of grains [lo, hi), ascending per grain, appended to `mine`; their counts at
+// count[i + 1].
+template <bool kVector>
+[[gnu::always_inline]] inline void search_grains(const SearchInput& in, std::size_t lo,
+                                                 std::size_t hi, std::vector<std::uint32_t>& local,
+                                                 std::uint32_t* count,
+                                                 std::vector<std::uint32_t>& mine) {
+  const CellGrid& grid = in.grid;
+  const auto& start = grid.cell_start();
+  const auto& cells = grid.cell_particles();
+  const auto& position = in.position;
+  const auto& radius = in.radius;
+  const std::size_t n = in.n;
+  for (std::size_t i = lo; i < hi; ++i) {
+    std::size_t m = 0;
+    const Vec3 xi = position[i];
+    const double ri = radius[i] + in.skin;
+    int cx, cy, cz;
+    grid.cell_coords(xi, cx, cy, cz);
+    // The three cells along x of each of the nine rows are consecutive in the grid, so each
+    // row is one range of candidates: nine short loops per grain instead of 27 (with ~2
+    // grains per cell, the exit of each loop was a likely misprediction). Same candidates in
+    // the same order.
+    const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, grid.nx() - 1);
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z = cz + dz;
+      if (z < 0 || z >= grid.nz()) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int y = cy + dy;
+        if (y < 0 || y >= grid.ny()) continue;
+        const std::uint32_t s0 = start[grid.index(x0, y, z)];
+        const std::uint32_t s1 = start[grid.index(x1, y, z) + 1];
+        if (local.size() < m + (s1 - s0) + 8) local.resize(2 * (m + (s1 - s0) + 8));
+#ifdef INTRUDE_SEARCH_AVX512
+        if constexpr (kVector) {
+          m = row_partners_avx512(in.cell_x, in.cell_y, in.cell_z, in.cell_r, cells.data(), s0,
+                                  s1, xi, ri, static_cast<std::uint32_t>(i), local.data(), m);
+          continue;
+        }
+#endif
+        for (std::uint32_t s = s0; s < s1; ++s) {
+          const std::uint32_t j = cells[s];
+          const double reach = ri + radius[j];
+          // An image stands for its owner (j >= n only with images).
+          const std::uint32_t pj = j < n ? j : in.image_owner[j - n];
+          local[m] = j;
+          m += static_cast<std::size_t>((pj > i) & (norm2(position[j] - xi) < reach * reach));
+        }
+      }
+    }
+    std::sort(local.begin(), local.begin() + static_cast<long>(m));
+    count[i + 1] = static_cast<std::uint32_t>(m);
+    mine.insert(mine.end(), local.begin(), local.begin() + static_cast<long>(m));
+  }
+}
+
+void search_one_by_one(const SearchInput& in, std::size_t lo, std::size_t hi,
+                       std::vector<std::uint32_t>& local, std::uint32_t* count,
+                       std::vector<std::uint32_t>& mine) {
+  search_grains<false>(in, lo, hi, local, count, mine);
+}
+
+#ifdef INTRUDE_SEARCH_AVX512
+__attribute__((target("avx512f,avx512vl"))) void search_avx512(
+    const SearchInput& in, std::size_t lo, std::size_t hi, std::vector<std::uint32_t>& local,
+    std::uint32_t* count, std::vector<std::uint32_t>& mine) {
+  search_grains<true>(in, lo, hi, local, count, mine);
+}
+#endif
+
 }  // namespace
 
 bool vector_pair_search_available() {
@@ -112,7 +192,6 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
   const std::size_t n_all = position.size();
   const std::size_t n = images ? n_all - images->size() : n_all;  // grains: only they own pairs
   const std::uint32_t* const image_owner = images ? images->owner.data() : nullptr;
-  const auto& start = grid.cell_start();
   const auto& cells = grid.cell_particles();
   const int nthreads = n >= 512 ? omp_get_max_threads() : 1;  // small scenes: no fork/join
   auto& chunk_partner = scratch.chunk_partner;
@@ -157,47 +236,13 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
     // in a neighbouring cell is a partner is close to random, and a branch per candidate
     // (about 40 per grain) was mispredicted about every other time.
     std::vector<std::uint32_t> local(256);
-    for (std::size_t i = lo; i < hi; ++i) {
-      std::size_t m = 0;
-      const Vec3 xi = position[i];
-      const double ri = radius[i] + skin;
-      int cx, cy, cz;
-      grid.cell_coords(xi, cx, cy, cz);
-      // The three cells along x of each of the nine rows are consecutive in the grid, so each
-      // row is one range of candidates: nine short loops per grain instead of 27 (with ~2
-      // grains per cell, the exit of each loop was a likely misprediction). Same candidates in
-      // the same order.
-      const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, grid.nx() - 1);
-      for (int dz = -1; dz <= 1; ++dz) {
-        const int z = cz + dz;
-        if (z < 0 || z >= grid.nz()) continue;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const int y = cy + dy;
-          if (y < 0 || y >= grid.ny()) continue;
-          const std::uint32_t s0 = start[grid.index(x0, y, z)];
-          const std::uint32_t s1 = start[grid.index(x1, y, z) + 1];
-          if (local.size() < m + (s1 - s0) + 8) local.resize(2 * (m + (s1 - s0) + 8));
+    const SearchInput in{grid, position, radius, skin, n, image_owner, cell_x, cell_y, cell_z, cell_r};
 #ifdef INTRUDE_SEARCH_AVX512
-          if (vector) {
-            m = row_partners_avx512(cell_x, cell_y, cell_z, cell_r, cells.data(), s0, s1, xi, ri,
-                                    static_cast<std::uint32_t>(i), local.data(), m);
-            continue;
-          }
+    if (vector)
+      search_avx512(in, lo, hi, local, count.data(), mine);
+    else
 #endif
-          for (std::uint32_t s = s0; s < s1; ++s) {
-            const std::uint32_t j = cells[s];
-            const double reach = ri + radius[j];
-            // An image stands for its owner (j >= n only with images).
-            const std::uint32_t pj = j < n ? j : image_owner[j - n];
-            local[m] = j;
-            m += static_cast<std::size_t>((pj > i) & (norm2(position[j] - xi) < reach * reach));
-          }
-        }
-      }
-      std::sort(local.begin(), local.begin() + static_cast<long>(m));
-      count[i + 1] = static_cast<std::uint32_t>(m);
-      mine.insert(mine.end(), local.begin(), local.begin() + static_cast<long>(m));
-    }
+      search_one_by_one(in, lo, hi, local, count.data(), mine);
   }
 
   out.offset.resize(n + 1);
