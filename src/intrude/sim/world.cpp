@@ -87,7 +87,7 @@ void World::step(bool finish) {
   if (finish) {
     compute_forces(dt, 0.5 * dt);  // ends with the second half kick
   } else {
-    compute_forces(dt, 0.0);
+    compute_forces(dt, 0.0, true);
     kick_pending_ = true;
     pending_half_dt_ = 0.5 * dt;
   }
@@ -134,6 +134,25 @@ void World::rebalance_blocks(std::size_t nblocks, int nt) {
   busy_steps_ = 0;
 }
 
+[[gnu::always_inline]] inline bool World::add_outside_block(std::size_t i,
+                                                          std::uint32_t own_block_pairs, Vec3& f,
+                                                          Vec3& t) const {
+  const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
+  const std::uint32_t e0 = boundary_offset_[i], e1 = boundary_offset_[i + 1];
+  const bool cross = r0 != r1 && pairs_.reverse_pair[r0] < own_block_pairs;
+  if (!cross && e0 == e1) return false;
+  if (cross)
+    for (std::uint32_t r = r0; r < r1 && pairs_.reverse_pair[r] < own_block_pairs; ++r) {
+      f -= cross_force_[r];
+      t += cross_torque_j_[r];
+    }
+  for (std::uint32_t e = e0; e < e1; ++e) {
+    f += boundary_force_[e];
+    t += boundary_torque_[e];
+  }
+  return true;
+}
+
 // The second half kick left by an unfinished step, alone (the next step would do it with its
 // first half kick).
 void World::finish_step() {
@@ -149,6 +168,13 @@ void World::finish_step() {
     thread_blocks(nblocks, omp_get_thread_num(), omp_get_num_threads(), first, last);
     for (std::size_t blk = first; blk < last; ++blk) {
       const std::size_t b1 = std::min(n, (blk + 1) * block);
+      if (additions_pending_) {
+        const std::uint32_t own_block_pairs = pairs_.offset[blk * block];
+        for (std::size_t i = blk * block; i < b1; ++i) {
+          Vec3 f = p.force[i], t = p.torque[i];
+          if (add_outside_block(i, own_block_pairs, f, t)) p.force[i] = f, p.torque[i] = t;
+        }
+      }
       for (std::size_t i = blk * block; i < b1; ++i) {
         p.velocity[i] += (h * p.inv_mass[i]) * p.force[i];
         p.angular_velocity[i] += (h * p.inv_inertia[i]) * p.torque[i];
@@ -156,6 +182,7 @@ void World::finish_step() {
     }
   }
   kick_pending_ = false;
+  additions_pending_ = false;
   packed_ = false;
   times_.integrate += seconds_since(t0);
 }
@@ -228,7 +255,7 @@ double World::kick_drift_pack(double half_dt, double dt) {
   // The last step's second half kick, if it was left pending, then this step's first: the
   // same two additions as in two passes.
   const double h0 = kick_pending_ ? pending_half_dt_ : 0.0;
-  const auto pass = [&](auto pending) {
+  const auto pass = [&](auto pending, auto additions) {
     double m2 = 0.0;
     // Over the blocks of the contact loop, so that each thread finds its particles in its cache.
     const std::size_t block = particle_block(n), nblocks = block_count(n);
@@ -238,14 +265,20 @@ double World::kick_drift_pack(double half_dt, double dt) {
     thread_blocks(nblocks, omp_get_thread_num(), omp_get_num_threads(), first, last);
     for (std::size_t blk = first; blk < last; ++blk) {
       const std::size_t b1 = std::min(n, (blk + 1) * block);
+      [[maybe_unused]] const std::uint32_t own_block_pairs =
+          decltype(additions)::value ? pairs_.offset[blk * block] : 0;
       for (std::size_t i = blk * block; i < b1; ++i) {
+        Vec3 f = p.force[i], t = p.torque[i];
+        // The last step's final-pass additions, deferred to here (see compute_forces).
+        if constexpr (decltype(additions)::value)
+          if (add_outside_block(i, own_block_pairs, f, t)) p.force[i] = f, p.torque[i] = t;
         Vec3 v0 = p.velocity[i], w0 = p.angular_velocity[i];
         if constexpr (decltype(pending)::value) {
-          v0 += (h0 * p.inv_mass[i]) * p.force[i];
-          w0 += (h0 * p.inv_inertia[i]) * p.torque[i];
+          v0 += (h0 * p.inv_mass[i]) * f;
+          w0 += (h0 * p.inv_inertia[i]) * t;
         }
-        const Vec3 v = v0 + (half_dt * p.inv_mass[i]) * p.force[i];
-        const Vec3 w = w0 + (half_dt * p.inv_inertia[i]) * p.torque[i];
+        const Vec3 v = v0 + (half_dt * p.inv_mass[i]) * f;
+        const Vec3 w = w0 + (half_dt * p.inv_inertia[i]) * t;
         const Vec3 x = p.position[i] + dt * v;
         p.velocity[i] = v, p.angular_velocity[i] = w, p.position[i] = x;
         m2 = std::max(m2, norm2(x - at_build[i]));
@@ -255,7 +288,12 @@ double World::kick_drift_pack(double half_dt, double dt) {
     }
     return m2;
   };
-  max2 = kick_pending_ ? pass(std::true_type{}) : pass(std::false_type{});
+  if (additions_pending_)  // only with a pending kick
+    max2 = pass(std::true_type{}, std::true_type{});
+  else
+    max2 = kick_pending_ ? pass(std::true_type{}, std::false_type{})
+                         : pass(std::false_type{}, std::false_type{});
+  additions_pending_ = false;
   pack_images();
   packed_ = true;
   return max2;
@@ -382,7 +420,7 @@ void World::build_boundary_list(BoundaryList& out) const {
   out.spring.assign(out.particle.size(), Vec3{});
 }
 
-void World::compute_forces(double spring_dt, double kick_half_dt) {
+void World::compute_forces(double spring_dt, double kick_half_dt, bool defer_additions) {
   auto t0 = Clock::now();
   const double dt = spring_dt;
   const std::size_t n = particles.size();
@@ -667,7 +705,9 @@ void World::compute_forces(double spring_dt, double kick_half_dt) {
     }
     }
   };
-  if (images_.owner.empty())
+  if (defer_additions && kick_half_dt == 0.0 && images_.owner.empty())
+    additions_pending_ = true;  // done by the next kick
+  else if (images_.owner.empty())
     final_pass(std::false_type{});
   else
     final_pass(std::true_type{});
@@ -822,6 +862,7 @@ void World::load(std::istream& in) {
   if (is_periodic(settings.period))
     throw std::logic_error("World::load: periodic worlds are not checkpointed");
   kick_pending_ = false;  // the loaded state is a finished step
+  additions_pending_ = false;
   std::uint64_t magic = 0;
   get(in, magic);
   if (magic != kCheckpointMagic) throw std::runtime_error("not an intrude checkpoint");

@@ -120,7 +120,14 @@ class World {
   void rebuild();
   // spring_dt: time over which tangential springs advance (0 in the setup pass, as LIGGGHTS).
   // kick_half_dt != 0: the pass ends with the step's second half kick (v += h F / m).
-  void compute_forces(double spring_dt, double kick_half_dt);
+  // defer_additions (with kick_half_dt = 0, no images): the final pass is left to the next
+  // kick (kick_drift_pack or finish_step), which adds what each particle receives from outside
+  // its block before it kicks: the same additions in the same order, one pass less.
+  void compute_forces(double spring_dt, double kick_half_dt, bool defer_additions = false);
+  // Adds to f and t what particle i receives besides its own block's contacts (entries of its
+  // reverse list from earlier blocks, then its wall and rod contacts, in the final pass's
+  // order); false when there is nothing to add. Not for periodic worlds (images).
+  bool add_outside_block(std::size_t i, std::uint32_t own_block_pairs, Vec3& f, Vec3& t) const;
   // What rebuilds and loads derive from the lists: boundary_offset_, pair_owner_,
   // single_material_.
   void index_lists();
@@ -141,6 +148,7 @@ class World {
   std::uint64_t rebuilds_ = 0;
   bool ready_ = false;
   bool kick_pending_ = false;   // the last step's second half kick is still to be done
+  bool additions_pending_ = false;  // and, before it, the final pass's additions (deferred)
   double pending_half_dt_ = 0.0;
   double max_displacement2_ = 0.0;
 
