@@ -425,9 +425,6 @@ void World::compute_forces(double spring_dt, double kick_half_dt, bool defer_add
   const double dt = spring_dt;
   const std::size_t n = particles.size();
   const auto& x = particles.position;
-  const auto& v = particles.velocity;
-  const auto& w = particles.angular_velocity;
-  const auto& rad = particles.radius;
   const auto& mass = particles.mass;
   const auto& mat = particles.material;
 
@@ -611,23 +608,34 @@ void World::compute_forces(double spring_dt, double kick_half_dt, bool defer_add
   {
     WallBatch& batch = wall_batches_[static_cast<std::size_t>(omp_get_thread_num())];
     batch.size = 0;
+    // The grain's values from its packed records (the same values as the particle arrays in
+    // this pass): two cache lines per candidate instead of one per array (five), for grains
+    // spread thinly along the walls.
+    const GrainShape* const shape = shape_.data();
+    const GrainMotion* const motion = motion_.data();
 #pragma omp for schedule(static) nowait
     for (std::size_t e = 0; e < ne; ++e) {
       const std::uint32_t p = boundary_.particle[e];
+      const std::uint32_t p_ahead = boundary_.particle[std::min(e + 8, ne - 1)];
+      __builtin_prefetch(&shape[p_ahead]);
+      __builtin_prefetch(&motion[p_ahead]);
       const Body& body = bodies[boundary_.body[e]];
-      const SurfacePoint sp = closest_point(body.shape, x[p]);
-      if (rad[p] - sp.distance <= 0.0) {
+      const GrainShape& gs = shape[p];
+      const GrainMotion& gm = motion[p];
+      const SurfacePoint sp = closest_point(body.shape, Vec3{gs.x, gs.y, gs.z});
+      if (gs.r - sp.distance <= 0.0) {
         boundary_.spring[e] = {};
         boundary_force_[e] = boundary_torque_[e] = boundary_body_torque_[e] = {};
         continue;
       }
       const std::size_t q = batch.size++;
       batch.nx[q] = sp.normal.x, batch.ny[q] = sp.normal.y, batch.nz[q] = sp.normal.z;
-      batch.radius[q] = rad[p], batch.distance[q] = sp.distance, batch.mass[q] = mass[p];
-      const Vec3 rv = v[p] - body.velocity;
+      batch.radius[q] = gs.r, batch.distance[q] = sp.distance, batch.mass[q] = gm.mass;
+      const Vec3 rv = gm.velocity - body.velocity;
       batch.rvx[q] = rv.x, batch.rvy[q] = rv.y, batch.rvz[q] = rv.z;
-      batch.wx[q] = w[p].x, batch.wy[q] = w[p].y, batch.wz[q] = w[p].z;
-      const PairParams& pp = materials.pair(mat[p], body.material);
+      const Vec3& wp = gm.angular_velocity;
+      batch.wx[q] = wp.x, batch.wy[q] = wp.y, batch.wz[q] = wp.z;
+      const PairParams& pp = materials.pair(gm.material, body.material);
       batch.youngs[q] = pp.effective_youngs, batch.shear[q] = pp.effective_shear;
       batch.beta[q] = pp.beta, batch.friction[q] = pp.friction;
       const Vec3& s0 = boundary_.spring[e];
