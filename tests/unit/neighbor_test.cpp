@@ -149,6 +149,42 @@ TEST(PairList, VectorSearchEqualsOneByOneSearch) {
   omp_set_num_threads(before);
 }
 
+// Without a permutation the springs move over by a merge per grain: every pair of the new list
+// that was in the old one gets its old spring, every other pair a zero spring (checked against
+// a search of the old list per pair).
+TEST(PairList, TransferWithoutPermutationEqualsSearchPerPair) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 0.02), ur(0.0004, 0.0012), du(-0.0003, 0.0003);
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  for (int i = 0; i < 2000; ++i) {
+    x.push_back({u(rng), u(rng), u(rng)});
+    r.push_back(ur(rng));
+  }
+  const double skin = 0.0003;
+  CellGrid grid;
+  grid.build(x, 2 * 0.0012 + skin);
+  PairList old, fresh;
+  build_pair_list(grid, x, r, skin, old);
+  for (Vec3& sp : old.spring) sp = {du(rng), du(rng), du(rng)};
+  for (Vec3& p : x) p += Vec3{du(rng), du(rng), du(rng)};  // pairs leave and enter the list
+  grid.build(x, 2 * 0.0012 + skin);
+  build_pair_list(grid, x, r, skin, fresh);
+  transfer_springs(old, {}, fresh);
+  std::size_t kept = 0, fresh_pairs = 0;
+  for (std::uint32_t i = 0; i + 1 < fresh.offset.size(); ++i)
+    for (std::uint32_t k = fresh.offset[i]; k < fresh.offset[i + 1]; ++k) {
+      const long ko = old.find(i, fresh.partner[k]);
+      const Vec3 want = ko >= 0 ? old.spring[static_cast<std::size_t>(ko)] : Vec3{};
+      EXPECT_EQ(fresh.spring[k].x, want.x);
+      EXPECT_EQ(fresh.spring[k].y, want.y);
+      EXPECT_EQ(fresh.spring[k].z, want.z);
+      (ko >= 0 ? kept : fresh_pairs) += 1;
+    }
+  EXPECT_GT(kept, 1000u);
+  EXPECT_GT(fresh_pairs, 100u);
+}
+
 TEST(PairList, MatchesBruteForceForPolydisperseParticles) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0.0, 0.02), ur(0.0004, 0.0012);

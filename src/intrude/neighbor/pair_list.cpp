@@ -317,6 +317,22 @@ void transfer_springs(const PairList& old, const std::vector<std::uint32_t>& old
     }
     return -1;
   };
+  if (old_of_new.empty() && !periodic) {
+    // Slots unchanged: grain i's old and new partners both ascend, so one merge per grain finds
+    // the same pairs as a search per pair (and the orientation is unchanged).
+#pragma omp parallel for schedule(static) if (n >= 512)
+    for (std::size_t i = 0; i < std::min(n, n_old); ++i) {
+      std::uint32_t ko = old.offset[i];
+      const std::uint32_t ko_end = old.offset[i + 1];
+      for (std::uint32_t k = fresh.offset[i]; k < fresh.offset[i + 1]; ++k) {
+        const std::uint32_t j = fresh.partner[k];
+        while (ko < ko_end && old.partner[ko] < j) ++ko;
+        if (ko == ko_end) break;
+        if (old.partner[ko] == j) fresh.spring[k] = old.spring[ko];
+      }
+    }
+    return;
+  }
 #pragma omp parallel for schedule(static) if (n >= 512)
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t oi = old_of_new.empty() ? static_cast<std::uint32_t>(i) : old_of_new[i];
