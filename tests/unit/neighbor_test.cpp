@@ -22,6 +22,17 @@ std::set<std::pair<std::uint32_t, std::uint32_t>> pairs_of(const PairList& l) {
   return s;
 }
 
+// n spheres appended to x, r: centres uniform in 20 x 20 x (20 * height) mm, radii uniform in
+// [0.4, 1.2] mm.
+void random_spheres(std::mt19937_64& rng, int n, double height, std::vector<Vec3>& x,
+                    std::vector<double>& r) {
+  std::uniform_real_distribution<double> u(0.0, 0.02), ur(0.0004, 0.0012);
+  for (int i = 0; i < n; ++i) {
+    x.push_back({u(rng), u(rng), height * u(rng)});
+    r.push_back(ur(rng));
+  }
+}
+
 // The tiled order is a permutation of all particles, goes column by column (each column of
 // tile x tile cells bottom to top), and is the plain cell order when one tile covers the grid.
 // The parallel counting sort against std::stable_sort, on one and on two threads, with empty
@@ -118,14 +129,10 @@ TEST(PairList, VectorSearchEqualsOneByOneSearch) {
   const int before = omp_get_max_threads();
   for (const int seed : {1, 2, 3}) {
     std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u(0.0, 0.02), ur(0.0004, 0.0012);
     std::vector<Vec3> x;
     std::vector<double> r;
-    const int n = seed == 3 ? 300 : 3000;  // seed 3: sparse
-    for (int i = 0; i < n; ++i) {
-      x.push_back({u(rng), u(rng), (seed == 2 ? 0.5 : 2.0) * u(rng)});  // seed 2: crowded
-      r.push_back(ur(rng));
-    }
+    // seed 2: crowded, seed 3: sparse
+    random_spheres(rng, seed == 3 ? 300 : 3000, seed == 2 ? 0.5 : 2.0, x, r);
     // A few pairs whose distance is exactly r_i + r_j + skin (kept by neither test: strict <).
     const double skin = 0.00025;
     for (int q = 0; q < 20; ++q) {
@@ -154,13 +161,10 @@ TEST(PairList, VectorSearchEqualsOneByOneSearch) {
 // a search of the old list per pair).
 TEST(PairList, TransferWithoutPermutationEqualsSearchPerPair) {
   std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> u(0.0, 0.02), ur(0.0004, 0.0012), du(-0.0003, 0.0003);
+  std::uniform_real_distribution<double> du(-0.0003, 0.0003);
   std::vector<Vec3> x;
   std::vector<double> r;
-  for (int i = 0; i < 2000; ++i) {
-    x.push_back({u(rng), u(rng), u(rng)});
-    r.push_back(ur(rng));
-  }
+  random_spheres(rng, 2000, 1.0, x, r);
   const double skin = 0.0003;
   CellGrid grid;
   grid.build(x, 2 * 0.0012 + skin);
@@ -187,13 +191,9 @@ TEST(PairList, TransferWithoutPermutationEqualsSearchPerPair) {
 
 TEST(PairList, MatchesBruteForceForPolydisperseParticles) {
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(0.0, 0.02), ur(0.0004, 0.0012);
   std::vector<Vec3> x;
   std::vector<double> r;
-  for (int i = 0; i < 1500; ++i) {
-    x.push_back({u(rng), u(rng), 2.0 * u(rng)});
-    r.push_back(ur(rng));
-  }
+  random_spheres(rng, 1500, 2.0, x, r);
   const double skin = 0.0003;
   CellGrid grid;
   grid.build(x, 2 * 0.0012 + skin);
