@@ -752,6 +752,8 @@ std::size_t World::memory_bytes() const {
          bytes_of(l->reverse_offset) + bytes_of(l->reverse_pair) + bytes_of(l->reverse_slot);
   for (const auto& c : pair_scratch_.chunk_partner) b += bytes_of(c);
   b += bytes_of(pair_scratch_.count) + bytes_of(pair_scratch_.sort.count);
+  b += bytes_of(pair_scratch_.cell_x) + bytes_of(pair_scratch_.cell_y) +
+       bytes_of(pair_scratch_.cell_z) + bytes_of(pair_scratch_.cell_r);
   b += bytes_of(boundary_.particle) + bytes_of(boundary_.body) + bytes_of(boundary_.spring) +
        bytes_of(boundary_offset_) + bytes_of(pair_owner_);
   b += bytes_of(position_at_build_) + bytes_of(contact_force_) + bytes_of(cross_force_) + bytes_of(cross_torque_j_) +
