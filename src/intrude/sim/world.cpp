@@ -675,6 +675,11 @@ void World::compute_forces(double spring_dt, double kick_half_dt, bool defer_add
       const std::size_t b0 = blk * block, b1 = std::min(n, b0 + block);
       const std::uint32_t own_block_pairs = pairs_.offset[b0];
       for (std::size_t i = b0; i < b1; ++i) {
+        if constexpr (!kImages) {
+          Vec3 f = force[i], t = torque[i];
+          if (add_outside_block(i, own_block_pairs, f, t)) force[i] = f, torque[i] = t;
+          continue;
+        }
         const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
         const std::uint32_t e0 = boundary_offset_[i], e1 = boundary_offset_[i + 1];
         const bool cross = r0 != r1 && pairs_.reverse_pair[r0] < own_block_pairs;
