@@ -678,36 +678,35 @@ void World::compute_forces(double spring_dt, double kick_half_dt, bool defer_add
         if constexpr (!kImages) {
           Vec3 f = force[i], t = torque[i];
           if (add_outside_block(i, own_block_pairs, f, t)) force[i] = f, torque[i] = t;
-          continue;
-        }
-        const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
-        const std::uint32_t e0 = boundary_offset_[i], e1 = boundary_offset_[i + 1];
-        const bool cross = r0 != r1 && pairs_.reverse_pair[r0] < own_block_pairs;
-        // Periodic worlds: the pairs whose partner is one of i's images (always kept apart in
-        // pass 1), image after image in the order of their reverse lists.
-        std::uint32_t g0 = 0, g1 = 0;
-        if constexpr (kImages) g0 = images_.offset[i], g1 = images_.offset[i + 1];
-        if (cross || e0 != e1 || (kImages && g0 != g1)) {
-          Vec3 f = force[i];
-          Vec3 t = torque[i];
-          if (cross)
-            for (std::uint32_t r = r0; r < r1 && pairs_.reverse_pair[r] < own_block_pairs; ++r) {
-              f -= cross_force_[r];
-              t += cross_torque_j_[r];
-            }
-          if constexpr (kImages)
+        } else {
+          // Periodic worlds: between the earlier blocks' entries and the walls, the pairs whose
+          // partner is one of i's images (always kept apart in pass 1), image after image in
+          // the order of their reverse lists.
+          const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
+          const std::uint32_t e0 = boundary_offset_[i], e1 = boundary_offset_[i + 1];
+          const std::uint32_t g0 = images_.offset[i], g1 = images_.offset[i + 1];
+          const bool cross = r0 != r1 && pairs_.reverse_pair[r0] < own_block_pairs;
+          if (cross || e0 != e1 || g0 != g1) {
+            Vec3 f = force[i];
+            Vec3 t = torque[i];
+            if (cross)
+              for (std::uint32_t r = r0; r < r1 && pairs_.reverse_pair[r] < own_block_pairs; ++r) {
+                f -= cross_force_[r];
+                t += cross_torque_j_[r];
+              }
             for (std::uint32_t g = g0; g < g1; ++g)
               for (std::uint32_t r = pairs_.reverse_offset[n + g];
                    r < pairs_.reverse_offset[n + g + 1]; ++r) {
                 f -= cross_force_[r];
                 t += cross_torque_j_[r];
               }
-          for (std::uint32_t e = e0; e < e1; ++e) {
-            f += boundary_force_[e];
-            t += boundary_torque_[e];
+            for (std::uint32_t e = e0; e < e1; ++e) {
+              f += boundary_force_[e];
+              t += boundary_torque_[e];
+            }
+            force[i] = f;
+            torque[i] = t;
           }
-          force[i] = f;
-          torque[i] = t;
         }
       }
       if (kick_half_dt != 0.0)
