@@ -48,7 +48,10 @@ intrude_module(neighbor SOURCES src/intrude/neighbor/cell_grid.cpp src/intrude/n
 intrude_module(contact SOURCES src/intrude/contact/hertz_batch.cpp src/intrude/contact/batch_gather.cpp
                DEPS intrude_core)
 intrude_module(boundary SOURCES src/intrude/boundary/body.cpp DEPS intrude_core)
-intrude_module(sim SOURCES src/intrude/sim/world.cpp
+intrude_module(sim SOURCES src/intrude/sim/world.cpp src/intrude/sim/block_schedule.cpp
+               src/intrude/sim/integrate_stage.cpp src/intrude/sim/neighbor_stage.cpp
+               src/intrude/sim/pair_stage.cpp src/intrude/sim/boundary_stage.cpp
+               src/intrude/sim/checkpoint.cpp
                DEPS intrude_neighbor intrude_boundary intrude_contact)
 intrude_module(scene SOURCES src/intrude/scene/bed.cpp src/intrude/scene/deposit.cpp src/intrude/scene/intrusion.cpp
                src/intrude/scene/measure.cpp

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "intrude/boundary/body.hpp"
 #include "intrude/boundary/shapes.hpp"
 
 namespace intrude {
@@ -92,6 +93,30 @@ TEST(Shapes, TranslateMovesEveryKind) {
   Shape s = kCyl;
   translate(s, {0, 0, -0.01});
   EXPECT_NEAR(closest_point(s, {0, 0, -0.01 - 0.003}).distance, 0.0005, 1e-12);
+}
+
+// The body interface the step uses: surface_at gives the shape's closest point with the
+// body's velocity, advance moves shape and reference together and counts the distance.
+TEST(Body, SurfaceAtAndAdvanceMoveTogether) {
+  Body b;
+  b.shape = kPrism;
+  b.reference = kPrism.center;
+  b.velocity = {0.0, 0.0, -1.0};
+  const Vec3 x{0.11, 0.2, 0.3 - 0.0025 - 0.0007};
+  SurfaceContact c = b.surface_at(x);
+  EXPECT_NEAR(c.distance, 0.0007, 1e-12);
+  expect_vec(c.normal, {0, 0, -1});
+  expect_vec(c.velocity, b.velocity, 0.0);
+  b.advance(2e-4);  // 0.2 mm down, towards x
+  c = b.surface_at(x);
+  EXPECT_NEAR(c.distance, 0.0005, 1e-12);
+  expect_vec(b.reference, {0.1, 0.2, 0.3 - 2e-4});
+  EXPECT_NEAR(b.moved_since_build, 2e-4, 1e-15);
+  Body still;
+  still.shape = Plane{{0, 0, 0}, {0, 0, 1}};
+  still.advance(1.0);
+  EXPECT_EQ(still.moved_since_build, 0.0);
+  EXPECT_EQ(still.surface_at({0, 0, 0.25}).distance, 0.25);
 }
 
 }  // namespace

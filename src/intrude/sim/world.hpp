@@ -1,6 +1,13 @@
 // World: everything that evolves in a DEM simulation (particles, boundary bodies, contact
-// history, neighbour lists) and the velocity-Verlet step loop in the stage order of LIGGGHTS
-// `run_style verlet` + `fix nve/sphere`: half kick + drift, rebuild if needed, forces, half kick.
+// history, neighbour lists) and the velocity-Verlet step, in the stage order of LIGGGHTS
+// `run_style verlet` + `fix nve/sphere` (docs/physics.md Sec. 3). One step:
+//   1. kick + drift   v += h F/m, x += dt v (and the partner records)   integrate_stage.cpp
+//   2. move bodies    each body advances with its prescribed motion     world.cpp
+//   3. rebuild        lists with skin, when something moved skin/2      neighbor_stage.cpp
+//   4. pair contacts  Hertz–Mindlin per touching pair, summed in blocks pair_stage.cpp
+//   5. boundary       grain–wall and grain–intruder contacts            boundary_stage.cpp
+//   6. reduce + kick  cross-block and boundary shares, v += h F/m       integrate_stage.cpp
+// Which thread runs which particles: block_schedule.hpp. Checkpoints: checkpoint.cpp.
 #pragma once
 
 #include <array>
@@ -12,12 +19,12 @@
 #include "intrude/boundary/body.hpp"
 #include "intrude/contact/batch_gather.hpp"
 #include "intrude/contact/hertz_batch.hpp"
-#include "intrude/contact/hertz_history.hpp"
 #include "intrude/core/material.hpp"
 #include "intrude/core/particles.hpp"
 #include "intrude/neighbor/cell_grid.hpp"
 #include "intrude/neighbor/pair_list.hpp"
 #include "intrude/neighbor/periodic_images.hpp"
+#include "intrude/sim/block_schedule.hpp"
 
 namespace intrude {
 
@@ -42,8 +49,8 @@ struct StageTimes {
   double neighbor = 0.0;     // grid, lists, sorting, history transfer
   double pair = 0.0;         // particle-particle contacts (kernel, in-block reduction)
   double boundary = 0.0;     // wall and intruder contacts
-  // Kicks and drift; includes the final per-particle pass that adds the cross-block and
-  // boundary shares before the second half kick.
+  // Kicks and drift, and the reduction that adds the cross-block and boundary shares before
+  // the second half kick.
   double integrate = 0.0;
 };
 
@@ -69,7 +76,7 @@ class World {
   // kinetic_energy() refuse a pending kick.
   void step(bool finish = true);
   void finish_step();
-  bool kick_pending() const { return kick_pending_; }
+  bool kick_pending() const { return pending_.kick; }
   // Adds a body to a running world (e.g. intruders placed above a loaded bed); the lists are
   // rebuilt at once and contact history is kept.
   void add_body(Body body);
@@ -101,12 +108,8 @@ class World {
   // Which blocks of the contact loop each thread runs: thread t runs [split[t], split[t+1])
   // (split.front() = 0, split.back() = the block count). Set by the World itself from the
   // threads' measured speed; settable for tests and measurements. Results never depend on it.
-  const std::vector<std::size_t>& block_split() const { return block_split_; }
-  void set_block_split(std::vector<std::size_t> split) {
-    block_split_ = std::move(split);
-    thread_busy_.assign(block_split_.empty() ? 0 : block_split_.size() - 1, 0.0);
-    busy_steps_ = 0;
-  }
+  const std::vector<std::size_t>& block_split() const { return schedule_.split(); }
+  void set_block_split(std::vector<std::size_t> split) { schedule_.set_split(std::move(split)); }
   // Bytes held by the state, lists, contact history and per-contact buffers (vector capacities).
   std::size_t memory_bytes() const;
   std::uint64_t state_checksum() const;  // FNV-1a over every evolving array
@@ -117,41 +120,65 @@ class World {
   void load(std::istream& in);
 
  private:
+  // What an unfinished step (step(false)) leaves to the next kick: the second half kick and,
+  // before it, the reduction's additions (what each particle receives from outside its block).
+  struct PendingWork {
+    bool kick = false;
+    bool additions = false;  // only with kick, only in worlds without images
+    double half_dt = 0.0;
+  };
+
+  // Stages of the step, in order (see the top of this file).
+  double kick_drift(double half_dt, double dt);  // returns the largest squared displacement
+  double move_bodies(double dt);                 // returns the largest body move since a rebuild
   void rebuild();
-  // spring_dt: time over which tangential springs advance (0 in the setup pass, as LIGGGHTS).
-  // kick_half_dt != 0: the pass ends with the step's second half kick (v += h F / m).
-  // defer_additions (with kick_half_dt = 0, no images): the final pass is left to the next
-  // kick (kick_drift_pack or finish_step), which adds what each particle receives from outside
-  // its block before it kicks: the same additions in the same order, one pass less.
-  void compute_forces(double spring_dt, double kick_half_dt, bool defer_additions = false);
-  // Adds to f and t what particle i receives besides its own block's contacts (entries of its
-  // reverse list from earlier blocks, then its wall and rod contacts, in the final pass's
-  // order); false when there is nothing to add. Not for periodic worlds (images).
+  void force_pass(double spring_dt, double kick_half_dt, bool defer_reduction = false);
+  void pair_stage(double spring_dt);
+  void boundary_stage(double spring_dt);
+  // The reduction over the blocks: with `additions`, what each particle receives besides its
+  // own block's contacts; then, if half_dt != 0, the half kick.
+  void reduce_kick(bool additions, double half_dt);
+  template <bool kImages>
+  void reduce_kick_pass(bool additions, double half_dt);
+  // Adds to f and t what particle i receives besides its own block's contacts: the entries of
+  // its reverse list from earlier blocks, then (periodic worlds) those of its images, then its
+  // wall and rod contacts, in that fixed order; false when there is nothing to add.
+  template <bool kImages>
   bool add_outside_block(std::size_t i, std::uint32_t own_block_pairs, Vec3& f, Vec3& t) const;
+
+  // Partner records (shape_, motion_) the contact kernels read.
+  void size_records();
+  void pack(std::size_t i);  // from the particle arrays
+  void pack(std::size_t i, const Vec3& x, const Vec3& v, const Vec3& w);  // from held values
+  void pack_images();  // the image records from their owners' (after the owners')
+  void ensure_records();  // packs all records unless the kick and drift just did
+
   // What rebuilds and loads derive from the lists: boundary_offset_, pair_owner_,
   // single_material_.
   void index_lists();
   void build_boundary_list(BoundaryList& out) const;
-  void size_records();  // shape_ and motion_ sized to the particles
-  void pack(std::size_t i);  // shape_[i] and motion_[i] from the particle arrays
-  void pack(std::size_t i, const Vec3& x, const Vec3& v, const Vec3& w);  // from held values
-  void pack_images();  // the image records from their owners' (after the owners')
-  double kick_drift_pack(double half_dt, double dt);
   void require_finished(const char* what) const;
-  // The blocks [first, last) thread t of nt runs in every block loop (see block_split_).
-  void thread_blocks(std::size_t nblocks, int t, int nt, std::size_t& first,
-                     std::size_t& last) const;
-  void rebalance_blocks(std::size_t nblocks, int nt);
 
+  // Step control.
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
   std::uint64_t rebuilds_ = 0;
-  bool ready_ = false;
-  bool kick_pending_ = false;   // the last step's second half kick is still to be done
-  bool additions_pending_ = false;  // and, before it, the final pass's additions (deferred)
-  double pending_half_dt_ = 0.0;
+  bool ready_ = false;            // setup() has run
+  bool records_current_ = false;  // shape_ and motion_ hold the current state
+  PendingWork pending_;
   double max_displacement2_ = 0.0;
+  BlockSchedule schedule_;
+  StageTimes times_;
 
+  // Hot data of the contact loop: per grain, what the kernel reads of a partner, packed
+  // (refreshed every force pass), and the per-thread contact batches.
+  std::vector<GrainShape> shape_;
+  std::vector<GrainMotion> motion_;
+  std::vector<HertzBatch> batches_;      // one contact batch per OpenMP thread (reused)
+  std::vector<WallBatch> wall_batches_;  // the same for wall and rod contacts
+  bool single_material_ = false;         // all particles share one material (index_lists)
+
+  // Neighbour search and lists.
   CellGrid grid_;
   PairList pairs_;
   PairList spare_pairs_;  // the list before last: its buffers are reused by the next build
@@ -165,30 +192,14 @@ class World {
   std::vector<std::uint32_t> boundary_offset_;
   std::vector<std::uint32_t> pair_owner_;  // per pair k: its first particle i (index_lists)
   std::vector<Vec3> position_at_build_;
-  // Per pair k: the force on i of the last pass (zero when apart).
-  std::vector<Vec3> contact_force_;
+
+  // Per-contact results of the last force pass.
+  std::vector<Vec3> contact_force_;  // per pair k: the force on i (zero when apart)
   // Per pair, in the order of the reverse list (entry reverse_slot[k] for pair k): force on i
   // and torque on j of the pairs whose partner is in a later block of the contact loop.
   std::vector<Vec3> cross_force_, cross_torque_j_;
   std::vector<std::uint8_t> touched_;  // per pair: touching at the last force pass (or unknown)
   std::vector<Vec3> boundary_force_, boundary_torque_, boundary_body_torque_;
-  // Per grain, what the contact kernel reads of a partner, packed (refreshed every force pass).
-  std::vector<GrainShape> shape_;
-  std::vector<GrainMotion> motion_;
-  bool packed_ = false;  // shape_ and motion_ hold the current state
-  bool single_material_ = false;  // all particles share one material (index_lists)
-  std::vector<HertzBatch> batches_;  // one contact batch per OpenMP thread (reused)
-  std::vector<WallBatch> wall_batches_;  // the same for wall and rod contacts
-  // Which thread runs which blocks: thread t runs blocks [block_split_[t], block_split_[t+1])
-  // in every block loop (kick and drift, contact loop, final pass), so that it finds its
-  // particles in its cache. The split follows the threads' measured speed in the contact loop
-  // (the two vCPUs of a VM often run at different speeds), one block at a time. Results do not
-  // depend on it: a block's work and every per-particle sum are the same whichever thread runs
-  // the block.
-  std::vector<std::size_t> block_split_;
-  std::vector<double> thread_busy_;  // s in the contact loop per thread since the last rebalance
-  std::uint64_t busy_steps_ = 0;
-  StageTimes times_;
 };
 
 }  // namespace intrude

@@ -1,0 +1,194 @@
+// The World's state on disk and its fingerprint: the binary checkpoint (format "INRPCK03": the
+// full state, lists and contact history, so that a restored run continues bit for bit) and an
+// FNV-1a checksum over every evolving array.
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+
+#include "intrude/core/binary_io.hpp"
+#include "intrude/sim/world.hpp"
+
+namespace intrude {
+
+namespace {
+
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ull;
+  void bytes(const void* data, std::size_t len) {
+    const auto* c = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < len; ++i) {
+      h ^= c[i];
+      h *= 1099511628211ull;
+    }
+  }
+  template <class T>
+  void vec(const std::vector<T>& a) {
+    bytes(a.data(), a.size() * sizeof(T));
+  }
+};
+
+using binary::get;
+using binary::get_vec;
+using binary::put;
+using binary::put_vec;
+
+constexpr std::uint64_t kCheckpointMagic = 0x33304b4350524e49ull;  // "INRPCK03"
+
+}  // namespace
+
+std::uint64_t World::state_checksum() const {
+  require_finished("state_checksum");
+  Fnv f;
+  f.vec(particles.position);
+  f.vec(particles.velocity);
+  f.vec(particles.angular_velocity);
+  f.vec(particles.force);
+  f.vec(particles.torque);
+  f.vec(particles.id);
+  f.vec(pairs_.partner);
+  f.vec(pairs_.spring);
+  f.vec(boundary_.spring);
+  for (const Body& b : bodies) {
+    f.bytes(&b.force, sizeof(Vec3));
+    f.bytes(&b.reference, sizeof(Vec3));
+  }
+  f.bytes(&time_, sizeof(time_));
+  return f.h;
+}
+
+void World::save(std::ostream& out) const {
+  require_finished("save");
+  if (is_periodic(settings.period))
+    throw std::logic_error("World::save: periodic worlds are not checkpointed");
+  put(out, kCheckpointMagic);
+  put(out, time_);
+  put(out, steps_);
+  put(out, rebuilds_);
+  put(out, settings.timestep);
+  put(out, settings.gravity);
+  put(out, settings.skin);
+  put(out, settings.sort_every_rebuilds);
+  const Particles& p = particles;
+  put_vec(out, p.position);
+  put_vec(out, p.velocity);
+  put_vec(out, p.angular_velocity);
+  put_vec(out, p.force);
+  put_vec(out, p.torque);
+  put_vec(out, p.radius);
+  put_vec(out, p.mass);
+  put_vec(out, p.inv_mass);
+  put_vec(out, p.inv_inertia);
+  put_vec(out, p.material);
+  put_vec(out, p.id);
+  put_vec(out, pairs_.offset);
+  put_vec(out, pairs_.partner);
+  put_vec(out, pairs_.spring);
+  put_vec(out, pairs_.reverse_offset);
+  put_vec(out, pairs_.reverse_pair);
+  put_vec(out, boundary_.particle);
+  put_vec(out, boundary_.body);
+  put_vec(out, boundary_.spring);
+  put_vec(out, position_at_build_);
+  put(out, times_);
+  // The last force pass per contact (snapshots and statistics read them right after a load).
+  // Per pair k in list order (kept in reverse-list order in memory).
+  // The torques on j are those of the cross-block pairs (the others are not kept).
+  put_vec(out, contact_force_);
+  put_vec(out, std::vector<Vec3>{});  // an empty slot of format 03 (readers skip it)
+  std::vector<Vec3> by_pair(cross_torque_j_.size());
+  for (std::size_t k = 0; k < by_pair.size(); ++k) by_pair[k] = cross_torque_j_[pairs_.reverse_slot[k]];
+  put_vec(out, by_pair);
+  put_vec(out, boundary_force_);
+  put_vec(out, boundary_torque_);
+  put_vec(out, boundary_body_torque_);
+  const std::uint64_t nb = bodies.size();
+  put(out, nb);
+  for (const Body& b : bodies) {
+    put(out, b.reference);
+    put(out, b.velocity);
+    put(out, b.force);
+    put(out, b.torque);
+    put(out, b.moved_since_build);
+  }
+}
+
+void World::load(std::istream& in) {
+  if (is_periodic(settings.period))
+    throw std::logic_error("World::load: periodic worlds are not checkpointed");
+  pending_ = {};  // the loaded state is a finished step
+  std::uint64_t magic = 0;
+  get(in, magic);
+  if (magic != kCheckpointMagic) throw std::runtime_error("not an intrude checkpoint");
+  get(in, time_);
+  get(in, steps_);
+  get(in, rebuilds_);
+  get(in, settings.timestep);
+  get(in, settings.gravity);
+  get(in, settings.skin);
+  get(in, settings.sort_every_rebuilds);
+  Particles& p = particles;
+  get_vec(in, p.position);
+  get_vec(in, p.velocity);
+  get_vec(in, p.angular_velocity);
+  get_vec(in, p.force);
+  get_vec(in, p.torque);
+  get_vec(in, p.radius);
+  get_vec(in, p.mass);
+  get_vec(in, p.inv_mass);
+  get_vec(in, p.inv_inertia);
+  get_vec(in, p.material);
+  get_vec(in, p.id);
+  get_vec(in, pairs_.offset);
+  get_vec(in, pairs_.partner);
+  get_vec(in, pairs_.spring);
+  get_vec(in, pairs_.reverse_offset);
+  get_vec(in, pairs_.reverse_pair);
+  get_vec(in, boundary_.particle);
+  get_vec(in, boundary_.body);
+  get_vec(in, boundary_.spring);
+  get_vec(in, position_at_build_);
+  get(in, times_);
+  fill_reverse_slots(pairs_);
+  get_vec(in, contact_force_);
+  if (contact_force_.size() != pairs_.pairs())
+    throw std::runtime_error("checkpoint is corrupt (pair forces)");
+  std::vector<Vec3> by_pair;
+  get_vec(in, by_pair);  // the slot of format 03 that writers leave empty (older files: skipped)
+  get_vec(in, by_pair);
+  if (by_pair.size() != pairs_.pairs()) throw std::runtime_error("checkpoint is corrupt (pair torques)");
+  // The reduction reads only entries that the contact loop of the same force pass writes (or
+  // clears: every pair counts as touching before the first pass), so the reverse-list buffers need no restoring
+  // beyond their size; the forces are restored for the cross pairs all the same.
+  cross_force_.resize(by_pair.size());
+  cross_torque_j_.resize(by_pair.size());
+  for (std::size_t k = 0; k < by_pair.size(); ++k) {
+    cross_force_[pairs_.reverse_slot[k]] = contact_force_[k];
+    cross_torque_j_[pairs_.reverse_slot[k]] = by_pair[k];
+  }
+  touched_.assign(pairs_.pairs(), 1);
+  index_lists();
+  get_vec(in, boundary_force_);
+  get_vec(in, boundary_torque_);
+  get_vec(in, boundary_body_torque_);
+  std::uint64_t nb = 0;
+  get(in, nb);
+  if (nb != bodies.size())
+    throw std::runtime_error("checkpoint has " + std::to_string(nb) + " bodies, the scene has " +
+                             std::to_string(bodies.size()));
+  for (Body& b : bodies) {
+    Vec3 reference;
+    get(in, reference);
+    place(b.shape, reference);
+    b.reference = reference;
+    get(in, b.velocity);
+    get(in, b.force);
+    get(in, b.torque);
+    get(in, b.moved_since_build);
+  }
+  if (contact_force_.size() != pairs_.pairs() || boundary_force_.size() != boundary_.size())
+    throw std::runtime_error("checkpoint is corrupt (contact arrays)");
+  ready_ = true;
+}
+
+}  // namespace intrude
