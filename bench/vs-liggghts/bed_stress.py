@@ -17,7 +17,8 @@ Per bed it prints:
     the local force distribution, without the increase of the forces with depth);
   - the ratio of the mean force of near-vertical contacts (|n_z| > 0.8) to near-horizontal ones
     (|n_z| < 0.3) in the lower half.
-Used to compare preparations (docs/performance.md, "Bed preparation vs LIGGGHTS").
+Used to compare preparations (docs/performance.md, "Bed preparation vs LIGGGHTS"; the tables in
+bench/results/2026-12-17-performance-history.md, "Why the force networks differ").
 """
 import sys
 import tomllib
