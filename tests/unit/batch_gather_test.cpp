@@ -135,7 +135,8 @@ TEST(BatchGather, SplitEqualsThePairByPairSplit) {
   EXPECT_EQ(a_vec, a_ref);
   EXPECT_EQ(s_vec, s_ref);
   EXPECT_EQ(f_vec, f_ref);
-  // The flags are now whether each pair touches; separated are the pairs that touched before.
+  // After the split the flags say whether each pair touches; separated are the pairs that
+  // touched at the last split and are apart at this one.
   std::vector<std::uint8_t> flags(pairs, 0);
   for (std::uint32_t k : t_ref) flags[k] = 1;
   EXPECT_EQ(f_ref, flags);

@@ -90,7 +90,7 @@ template <bool kVector>
     grid.cell_coords(xi, cx, cy, cz);
     // The three cells along x of each of the nine rows are consecutive in the grid, so each
     // row is one range of candidates: nine short loops per grain instead of 27 (with ~2
-    // grains per cell, the exit of each loop was a likely misprediction). Same candidates in
+    // grains per cell, the exit of each loop is a likely misprediction). Same candidates in
     // the same order.
     const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, grid.nx() - 1);
     for (int dz = -1; dz <= 1; ++dz) {
@@ -234,7 +234,7 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
     mine.clear();
     // Candidates are written unconditionally and kept by advancing the count: whether a grain
     // in a neighbouring cell is a partner is close to random, and a branch per candidate
-    // (about 40 per grain) was mispredicted about every other time.
+    // (about 40 per grain) is mispredicted about every other time.
     std::vector<std::uint32_t> local(256);
     const SearchInput in{grid, position, radius, skin, n, image_owner, cell_x, cell_y, cell_z, cell_r};
 #ifdef INTRUDE_SEARCH_AVX512

@@ -44,8 +44,9 @@ void for_each_overlap(const PairList& list, const std::vector<Vec3>& position,
 }
 
 // Working memory of build_pair_list, kept between builds: the threads' partner buffers then
-// need no fresh pages (page faults from two threads at once are serialised by the kernel;
-// measured, the neighbour stage on 2 threads went 0.34 -> 0.28 s per 300 steps at 107 k grains).
+// need no fresh pages (page faults from two threads at once are serialised by the kernel; at
+// 107 k grains on 2 threads the neighbour stage measured 0.28 s per 300 steps with kept
+// buffers, 0.34 s with new ones; docs/performance.md).
 struct PairListScratch {
   std::vector<std::vector<std::uint32_t>> chunk_partner;  // per thread
   std::vector<std::uint32_t> count;

@@ -407,7 +407,7 @@ double compress_under_weight(std::vector<Vec3>& pos, const std::vector<double>& 
   }
   // The affine estimate is too stiff: real packings also relax non-affinely under load and sink
   // further (effective-medium theory overestimates granular moduli, Makse et al., PRE 70, 061302,
-  // 2004). The factor was measured: the bed rings least and settles first with it (quick: 33 200
+  // 2004). The factor is measured: the bed rings least and settles first with it (quick: 33 200
   // steps with 1, 8400 with 1.4-1.6; large: 7200 with 1.5; docs/physics.md Sec. 7.2a).
   a *= kNonAffineSettlement;
   double settlement = 0.0;
