@@ -15,8 +15,9 @@ namespace {
 // The spatial sort orders the particles in columns of kSortTile x kSortTile cells
 // (CellGrid::tiled_order). With the plain cell order a grain's partners one layer up are a whole
 // layer of the container ahead in memory, and that window outgrows the caches as the container
-// widens; measured (6 mm grains, 1 thread, medians of 3): 33 k grains 109 -> 104 ns per
-// particle-step, 133 k 129 -> 117, 530 k 127 -> 102; 8 and 16 cells gave about the same.
+// widens. In columns, 6 mm grains on 1 thread take 104 ns per particle-step against 109 in
+// plain order at 33 k grains, 117 against 129 at 133 k, 102 against 127 at 530 k (medians of 3,
+// docs/performance.md); columns of 8 cells take about the same as 16.
 constexpr int kSortTile = 16;
 
 }  // namespace

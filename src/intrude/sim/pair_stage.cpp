@@ -99,7 +99,7 @@ void World::pair_stage(double spring_dt) {
       }
       // One flat loop over the block's pairs in list order (owners ascend), not a loop per
       // particle: a particle has only a few candidates, and the exits of four short loops per
-      // particle were mispredicted branches. The owner's data come from the packed records.
+      // particle are mispredicted branches. The owner's data come from the packed records.
       const std::uint32_t* const owner = pair_owner_.data();
       const std::uint32_t* const partner = pairs_.partner.data();
       const GrainShape* const shape = shape_.data();
