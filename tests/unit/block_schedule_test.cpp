@@ -13,7 +13,9 @@ TEST(BlockSchedule, BlocksCoverTheParticles) {
     EXPECT_GE(b, 512u);
     EXPECT_LE(b, 16384u);
     EXPECT_GE(nb * b, n);
-    if (nb) EXPECT_LT((nb - 1) * b, n);
+    if (nb) {
+      EXPECT_LT((nb - 1) * b, n);
+    }
   }
 }
 
@@ -58,13 +60,13 @@ TEST(BlockSchedule, SplitFollowsTheFasterThread) {
   EXPECT_EQ(last, (nblocks + 1) / 2);
 }
 
-// Equal times leave the split alone.
+// Near-equal times stay: moving a block would leave the threads further apart.
 TEST(BlockSchedule, BalancedThreadsKeepTheSplit) {
   BlockSchedule s;
   s.set_split({0, 5, 16});
   for (int pass = 0; pass < 100; ++pass) {
-    s.add_busy(0, 5.0e-3);
-    s.add_busy(1, 11.0e-3);
+    s.add_busy(0, 5.5e-3);  // 1.1 ms per block on 5 blocks
+    s.add_busy(1, 5.0e-3);  // 0.45 ms per block on 11
     s.rebalance(16, 2);
   }
   EXPECT_EQ(s.split(), (std::vector<std::size_t>{0, 5, 16}));
