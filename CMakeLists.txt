@@ -32,7 +32,9 @@ endif()
 configure_file(src/intrude/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/intrude/core/version.hpp)
 
 # One library per module; dependencies point one way:
-# core <- contact, neighbor <- boundary <- sim <- scene <- io <- apps
+# core <- contact, neighbor <- boundary <- sim <- analysis, scene <- io <- run, sweep <- apps
+# Every #include "intrude/<module>/..." between modules must be a declared dependency
+# (tests/tools/check_module_deps.py, run by CTest).
 function(intrude_module name)
   cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
   add_library(intrude_${name} STATIC ${M_SOURCES})
@@ -53,15 +55,18 @@ intrude_module(sim SOURCES src/intrude/sim/world.cpp
 intrude_module(scene SOURCES src/intrude/scene/bed.cpp src/intrude/scene/deposit.cpp src/intrude/scene/intrusion.cpp
                src/intrude/scene/measure.cpp
                DEPS intrude_sim)
+intrude_module(analysis SOURCES src/intrude/analysis/snapshot.cpp src/intrude/analysis/fields.cpp
+               DEPS intrude_sim)
 intrude_module(io SOURCES src/intrude/io/config.cpp src/intrude/io/scene_file.cpp
                src/intrude/io/files.cpp src/intrude/io/progress.cpp
                src/intrude/io/toml_reader.cpp src/intrude/io/vtk.cpp
-               DEPS intrude_scene tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
-               ZLIB::ZLIB)
+               DEPS intrude_scene intrude_analysis tomlplusplus::tomlplusplus fmt::fmt
+               nlohmann_json::nlohmann_json ZLIB::ZLIB)
+intrude_module(run SOURCES src/intrude/run/checkpoint.cpp src/intrude/run/outputs.cpp
+               DEPS intrude_io)
 
-intrude_module(analysis SOURCES src/intrude/analysis/snapshot.cpp src/intrude/analysis/fields.cpp
-               DEPS intrude_sim)
-intrude_module(sweep SOURCES src/intrude/sweep/sweep.cpp DEPS intrude_io)
+intrude_module(sweep SOURCES src/intrude/sweep/sweep.cpp src/intrude/sweep/results.cpp
+               DEPS intrude_io)
 
 add_subdirectory(apps/intrude)
 

@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cmath>
@@ -20,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -32,6 +34,7 @@
 #include "commands.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/io/files.hpp"
+#include "intrude/sweep/results.hpp"
 #include "intrude/sweep/sweep.hpp"
 
 namespace intrude::app {
@@ -53,6 +56,9 @@ struct CaseState {
   pid_t pid = 0;
   bool done = false, failed = false;
 };
+
+// A case is finished when its summary.json exists (written last and atomically).
+bool finished(const CaseState& c) { return fs::exists(c.dir / "summary.json"); }
 
 pid_t launch(const std::string& exe, const std::string& base,
              const CaseState& c, int threads) {
@@ -83,73 +89,109 @@ pid_t launch(const std::string& exe, const std::string& base,
   return pid;
 }
 
-// Runs the given cases, `slots` at a time; a case whose bed is not cached waits while another
-// case of the same bed is preparing it. Returns false if interrupted.
-bool run_cases(std::vector<CaseState*>& todo, const std::string& base, int slots, int per_case,
-               bool quiet, std::size_t total) {
-  const std::string exe = fs::read_symlink("/proc/self/exe").string();
-  const auto t0 = std::chrono::steady_clock::now();
-  std::size_t finished_now = 0;
-  auto last_report = t0;
-  for (;;) {
-    std::set<std::string> preparing;
-    int running = 0;
-    for (const CaseState* c : todo)
-      if (c->pid > 0) {
-        ++running;
-        if (!fs::exists(c->bed_file)) preparing.insert(c->bed_key);
-      }
-    // Start what can start: its bed is cached, or nobody is preparing that bed yet.
-    for (CaseState* c : todo) {
-      if (g_stop || running >= slots) break;
-      if (c->done || c->failed || c->pid > 0) continue;
-      const bool cached = fs::exists(c->bed_file);
-      if (!cached && preparing.count(c->bed_key)) continue;
-      if (!cached) preparing.insert(c->bed_key);
-      c->pid = launch(exe, base, *c, per_case);
+// How the cases are run: `slots` child runs at a time with `per_case` threads each.
+struct Pool {
+  std::string base;
+  int slots = 1, per_case = 1;
+  bool quiet = false;  // no progress lines
+};
+
+// Starts what can start, up to `slots` running: a case whose bed is cached, or whose bed
+// nobody is preparing yet (one bed is never prepared by two cases at once).
+void start_ready(std::vector<CaseState*>& todo, const std::string& exe, const Pool& pool) {
+  std::set<std::string> preparing;
+  int running = 0;
+  for (const CaseState* c : todo)
+    if (c->pid > 0) {
       ++running;
+      if (!fs::exists(c->bed_file)) preparing.insert(c->bed_key);
     }
-    if (running == 0) break;
+  for (CaseState* c : todo) {
+    if (g_stop || running >= pool.slots) break;
+    if (c->done || c->failed || c->pid > 0) continue;
+    const bool cached = fs::exists(c->bed_file);
+    if (!cached && preparing.count(c->bed_key)) continue;
+    if (!cached) preparing.insert(c->bed_key);
+    c->pid = launch(exe, pool.base, *c, pool.per_case);
+    ++running;
+  }
+}
+
+std::size_t count_running(const std::vector<CaseState*>& todo) {
+  return static_cast<std::size_t>(
+      std::count_if(todo.begin(), todo.end(), [](const CaseState* c) { return c->pid > 0; }));
+}
+
+void stop_running(const std::vector<CaseState*>& todo) {
+  for (const CaseState* c : todo)
+    if (c->pid > 0) kill(c->pid, SIGTERM);
+}
+
+// Records the exit of child `pid`: done if it exited 0 with its summary.json, else failed
+// (unless the sweep is being stopped). Returns whether it finished.
+bool reap(std::vector<CaseState*>& todo, pid_t pid, int status) {
+  for (CaseState* c : todo) {
+    if (c->pid != pid) continue;
+    c->pid = 0;
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && finished(*c)) {
+      c->done = true;
+      return true;
+    }
+    if (!g_stop) {
+      c->failed = true;
+      fmt::print(stderr, "sweep: case {} failed (see {})\n", c->spec.name, (c->dir / "log.txt").string());
+    }
+  }
+  return false;
+}
+
+// A progress line at most once a second, with an ETA from the cases finished by this process.
+class PoolReport {
+ public:
+  PoolReport(bool quiet, std::size_t total) : quiet_(quiet), total_(total) {}
+  void finished_one() { ++finished_now_; }
+  void operator()(const std::vector<CaseState*>& todo) {
+    const auto now = std::chrono::steady_clock::now();
+    if (quiet_ || now - last_ <= std::chrono::seconds(1)) return;
+    last_ = now;
+    std::size_t done = 0;
+    for (const CaseState* c : todo) done += c->done;
+    const std::size_t mine = todo.size();
+    const double elapsed = std::chrono::duration<double>(now - t0_).count();
+    const double eta = finished_now_ ? elapsed / finished_now_ * (mine - done) : 0.0;
+    fmt::print(stderr, "sweep: {}/{} done here ({} cases in all), {} running, ETA {:.0f} s\n",
+               done, mine, total_, count_running(todo), eta);
+  }
+
+ private:
+  bool quiet_;
+  std::size_t total_;
+  std::size_t finished_now_ = 0;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now(), last_ = t0_;
+};
+
+// Runs the given cases as child `intrude run`s, pool.slots at a time; `total` is the sweep's
+// size for the progress line. Returns false if interrupted (SIGINT/SIGTERM: the running cases
+// are stopped).
+bool run_cases(std::vector<CaseState*>& todo, const Pool& pool, bool quiet, std::size_t total) {
+  const std::string exe = fs::read_symlink("/proc/self/exe").string();
+  PoolReport report(quiet, total);
+  for (;;) {
+    start_ready(todo, exe, pool);
+    if (count_running(todo) == 0) break;
     int status = 0;
     const pid_t pid = waitpid(-1, &status, 0);
     if (pid < 0) {
-      if (errno == EINTR) {
-        if (g_stop)
-          for (CaseState* c : todo)
-            if (c->pid > 0) kill(c->pid, SIGTERM);
-        continue;
-      }
-      break;
-    }
-    for (CaseState* c : todo)
-      if (c->pid == pid) {
-        c->pid = 0;
-        const bool ok =
-            WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::exists(c->dir / "summary.json");
-        if (ok) {
-          c->done = true;
-          ++finished_now;
-        } else if (!g_stop) {
-          c->failed = true;
-          fmt::print(stderr, "sweep: case {} failed (see {})\n", c->spec.name,
-                     (c->dir / "log.txt").string());
-        }
-      }
-    if (g_stop) {
-      for (CaseState* c : todo)
-        if (c->pid > 0) kill(c->pid, SIGTERM);
+      if (errno != EINTR) break;
+      if (g_stop) stop_running(todo);
       continue;
     }
-    const auto now = std::chrono::steady_clock::now();
-    if (!quiet && now - last_report > std::chrono::seconds(1)) {
-      last_report = now;
-      std::size_t done = 0, run_now = 0, mine = 0;
-      for (const CaseState* c : todo) done += c->done, run_now += c->pid > 0, ++mine;
-      const double elapsed = std::chrono::duration<double>(now - t0).count();
-      const double eta = finished_now ? elapsed / finished_now * (mine - done) : 0.0;
-      fmt::print(stderr, "sweep: {}/{} done here ({} cases in all), {} running, ETA {:.0f} s\n",
-                 done, mine, total, run_now, eta);
+    if (reap(todo, pid, status)) report.finished_one();
+    if (g_stop) {
+      stop_running(todo);
+      continue;
     }
+    report(todo);
   }
   return !g_stop;
 }
@@ -195,20 +237,9 @@ bool reuse_case(CaseState& c, const std::vector<std::string>& others, bool quiet
   return false;
 }
 
-}  // namespace
-
-int sweep_command(const SweepOptions& o) {
-  const SweepSpec spec = load_sweep(o.sweep);  // validates every case before anything runs
-  if (o.dry_run) {
-    for (const SweepCase& c : expand_sweep(spec)) fmt::print("{}\n", c.name);
-    return 0;
-  }
-  const fs::path out = o.out.empty() ? fs::path("runs") / fs::path(o.sweep).stem() : fs::path(o.out);
-  fs::create_directories(out / "cases");
-  const int budget = spec.threads > 0 ? spec.threads : omp_get_num_procs();
-  const int per_case = std::min(spec.threads_per_case, budget);
-  const int slots = std::max(1, budget / per_case);
-
+// Every case of the sweep with its directory, bed and resolved config; finished cases (or
+// cases copied from --reuse directories) are marked done.
+std::vector<CaseState> plan_cases(const SweepSpec& spec, const fs::path& out, const SweepOptions& o) {
   std::ifstream base_in(spec.base);
   std::stringstream base_text;
   base_text << base_in.rdbuf();
@@ -221,192 +252,173 @@ int sweep_command(const SweepOptions& o) {
     c.bed_key = bed_cache_key(cfg);
     c.bed_file = bed_cache_directory(cfg.bed.cache_dir) / (c.bed_key + ".bed");
     c.simulated = without_run_environment(config_to_json(cfg));
-    c.done = fs::exists(c.dir / "summary.json");
-    if (!c.done && !o.reuse.empty() && !o.collect_only && !o.dry_run) c.done = reuse_case(c, o.reuse, o.quiet);
+    c.done = finished(c);
+    if (!c.done && !o.reuse.empty() && !o.collect_only) c.done = reuse_case(c, o.reuse, o.quiet);
     cases.push_back(c);
   }
-  const std::size_t reused =
-      static_cast<std::size_t>(std::count_if(cases.begin(), cases.end(), [](auto& c) { return c.done; }));
-  fmt::print(stderr, "sweep: {} cases ({} already done), {} at a time with {} thread(s) each\n",
-             cases.size(), reused, slots, per_case);
+  return cases;
+}
 
-  // Without SA_RESTART, so that waitpid returns EINTR and the running cases are stopped at once
-  // (std::signal restarts waitpid, and a SIGTERM would wait for the running cases to finish).
+// SIGINT and SIGTERM set g_stop. Without SA_RESTART, so that waitpid returns EINTR and the
+// running cases are stopped at once (std::signal restarts waitpid, and a SIGTERM would wait
+// for the running cases to finish).
+void install_stop_handlers() {
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = 0;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  int rank = 0, ranks = 1;
-  bool mpi_on = false;
+}
+
+// This process's share of the sweep.
+struct Ranks {
+  int rank = 0, size = 1;
+  bool mpi = false;  // MPI was initialised (and must be finalised)
+};
+
+// MPI only under a launcher: a plain `intrude sweep` must not depend on an MPI runtime.
+Ranks start_ranks() {
+  Ranks r;
 #ifdef INTRUDE_HAVE_MPI
-  // Only under a launcher: a plain `intrude sweep` must not depend on an MPI runtime.
-  const bool use_mpi = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") ||
-                       std::getenv("PMIX_RANK");
-  if (use_mpi) {
-    mpi_on = true;
+  if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK")) {
+    r.mpi = true;
     MPI_Init(nullptr, nullptr);
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+    MPI_Comm_rank(MPI_COMM_WORLD, &r.rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &r.size);
   }
 #endif
-  bool completed = true;
-  if (o.collect_only) {
-    // Nothing runs: the results of the finished cases only.
-  } else if (ranks == 1) {
-    std::vector<CaseState*> todo;
-    for (auto& c : cases) todo.push_back(&c);
-    completed = run_cases(todo, spec.base, slots, per_case, o.quiet, cases.size());
-  } else {
+  return r;
+}
+
+bool run_here(std::vector<CaseState>& cases, const Pool& pool) {
+  std::vector<CaseState*> todo;
+  for (auto& c : cases) todo.push_back(&c);
+  return run_cases(todo, pool, pool.quiet, cases.size());
+}
+
 #ifdef INTRUDE_HAVE_MPI
-    // Phase 1: every bed not yet cached is prepared by one rank (with the first case using it).
-    std::vector<CaseState*> beds;
-    std::set<std::string> seen;
-    for (auto& c : cases)
-      if (!c.done && !fs::exists(c.bed_file) && seen.insert(c.bed_key).second) beds.push_back(&c);
-    std::vector<CaseState*> mine;
-    for (std::size_t k = 0; k < beds.size(); ++k)
-      if (static_cast<int>(k % ranks) == rank) mine.push_back(beds[k]);
-    completed = run_cases(mine, spec.base, slots, per_case, true, cases.size());
-    MPI_Barrier(MPI_COMM_WORLD);
-    // Phase 2: the rest, round-robin.
-    mine.clear();
-    std::size_t k = 0;
-    for (auto& c : cases) {
-      if (fs::exists(c.dir / "summary.json")) continue;
-      if (static_cast<int>(k++ % ranks) == rank) mine.push_back(&c);
-    }
-    if (completed) completed = run_cases(mine, spec.base, slots, per_case, o.quiet || rank != 0, cases.size());
-    int ok = completed ? 1 : 0, all_ok = 0;
-    MPI_Allreduce(&ok, &all_ok, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
-    completed = all_ok == 1;
-#endif
+// Phase 1: every bed not yet cached is prepared by one rank (with the first case using it).
+bool prepare_beds_across_ranks(std::vector<CaseState>& cases, const Pool& pool, const Ranks& r) {
+  std::vector<CaseState*> beds;
+  std::set<std::string> seen;
+  for (auto& c : cases)
+    if (!c.done && !fs::exists(c.bed_file) && seen.insert(c.bed_key).second) beds.push_back(&c);
+  std::vector<CaseState*> mine;
+  for (std::size_t k = 0; k < beds.size(); ++k)
+    if (static_cast<int>(k % r.size) == r.rank) mine.push_back(beds[k]);
+  return run_cases(mine, pool, true, cases.size());
+}
+
+// Phase 2: the unfinished cases, dealt out round-robin.
+bool run_rest_across_ranks(std::vector<CaseState>& cases, const Pool& pool, const Ranks& r) {
+  std::vector<CaseState*> mine;
+  std::size_t k = 0;
+  for (auto& c : cases) {
+    if (finished(c)) continue;
+    if (static_cast<int>(k++ % r.size) == r.rank) mine.push_back(&c);
   }
-  for (auto& c : cases) c.done = fs::exists(c.dir / "summary.json");
-  (void)mpi_on;
+  return run_cases(mine, pool, pool.quiet || r.rank != 0, cases.size());
+}
+
+// Both phases, with a barrier between them; true if no rank was interrupted.
+bool run_across_ranks(std::vector<CaseState>& cases, const Pool& pool, const Ranks& r) {
+  bool completed = prepare_beds_across_ranks(cases, pool, r);
+  MPI_Barrier(MPI_COMM_WORLD);
+  if (completed) completed = run_rest_across_ranks(cases, pool, r);
+  int ok = completed ? 1 : 0, all_ok = 0;
+  MPI_Allreduce(&ok, &all_ok, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  return all_ok == 1;
+}
+#endif
+
+// Ends MPI. Rank 0 goes on to collect (with every case not finished by some rank counted as
+// failed); the other ranks get the exit code they end with.
+std::optional<int> finish_ranks(const Ranks& r, std::vector<CaseState>& cases, bool completed) {
 #ifdef INTRUDE_HAVE_MPI
-  if (ranks > 1) {
+  if (r.size > 1) {
     int failed_here = 0, failed_all = 0;
     for (const auto& c : cases) failed_here += c.failed;
     MPI_Reduce(&failed_here, &failed_all, 1, MPI_INT, MPI_SUM, 0, MPI_COMM_WORLD);
-    const bool collector = rank == 0;
     MPI_Finalize();
-    if (!collector) return completed ? (failed_here ? 1 : 0) : 130;
+    if (r.rank != 0) return completed ? (failed_here ? 1 : 0) : 130;
     for (auto& c : cases) c.failed = !c.done;
-  } else if (mpi_on) {
+  } else if (r.mpi) {
     MPI_Finalize();
   }
+#else
+  (void)r, (void)cases, (void)completed;
 #endif
+  return std::nullopt;
+}
+
+// sweep.csv and sweep.json from the finished cases, and a line per curve on stdout. Returns
+// the number of failed cases.
+std::size_t collect(const SweepOptions& o, const SweepSpec& spec, const std::vector<CaseState>& cases,
+                    const fs::path& out) {
+  std::vector<CaseResult> rows;
+  for (const auto& c : cases)
+    if (c.done) rows.push_back(case_result(c.spec, read_json(c.dir / "summary.json")));
+  const std::map<std::string, CurveResult> curves = analyze_curves(rows);
+  write_text_atomically(out / "sweep.csv", sweep_csv(spec.keys, rows, curves));
+  const json sj = {{"sweep", o.sweep}, {"base", spec.base}, {"mode", spec.zip ? "zip" : "product"},
+                   {"cases", cases.size()}, {"finished", rows.size()}, {"curves", curves_json(curves)}};
+  write_text_atomically(out / "sweep.json", sj.dump(2) + "\n");
+  std::size_t failed = 0;
+  for (const auto& c : cases) failed += c.failed;
+  for (const auto& [name, curve] : curves) {
+    const CurveSummary& cs = curve.summary;
+    fmt::print("{}: W* = {:.4g} J at s/d = {} +- {:.2g}; plateau (s/d > {}) {}; peak/plateau {}\n",
+               name.empty() ? "curve" : name, cs.w_star, cs.peak_gap_over_d, cs.peak_uncertainty,
+               kPlateauFromGapOverD, cs.plateau_points ? fmt::format("{:.4g} J", cs.plateau) : "n/a",
+               cs.plateau_points ? fmt::format("{:.3f}", cs.peak_over_plateau) : "n/a");
+  }
+  fmt::print("results in {} ({} cases{})\n", out.string(), rows.size(),
+             failed ? fmt::format(", {} FAILED", failed) : "");
+  return failed;
+}
+
+}  // namespace
+
+int sweep_command(const SweepOptions& o) {
+  const SweepSpec spec = load_sweep(o.sweep);  // validates every case before anything runs
+  if (o.dry_run) {
+    for (const SweepCase& c : expand_sweep(spec)) fmt::print("{}\n", c.name);
+    return 0;
+  }
+  const fs::path out = o.out.empty() ? fs::path("runs") / fs::path(o.sweep).stem() : fs::path(o.out);
+  fs::create_directories(out / "cases");
+  const int budget = spec.threads > 0 ? spec.threads : omp_get_num_procs();
+  Pool pool;
+  pool.base = spec.base;
+  pool.per_case = std::min(spec.threads_per_case, budget);
+  pool.slots = std::max(1, budget / pool.per_case);
+  pool.quiet = o.quiet;
+
+  std::vector<CaseState> cases = plan_cases(spec, out, o);
+  const auto done = std::count_if(cases.begin(), cases.end(), [](const CaseState& c) { return c.done; });
+  fmt::print(stderr, "sweep: {} cases ({} already done), {} at a time with {} thread(s) each\n",
+             cases.size(), done, pool.slots, pool.per_case);
+
+  install_stop_handlers();
+  const Ranks ranks = start_ranks();
+  bool completed = true;
+  if (o.collect_only) {
+    // Nothing runs: the results of the finished cases only.
+  } else if (ranks.size == 1) {
+    completed = run_here(cases, pool);
+  } else {
+#ifdef INTRUDE_HAVE_MPI
+    completed = run_across_ranks(cases, pool, ranks);
+#endif
+  }
+  for (auto& c : cases) c.done = finished(c);
+  if (const std::optional<int> code = finish_ranks(ranks, cases, completed)) return *code;
   if (!completed) {
     fmt::print(stderr, "sweep: interrupted; run the same command again to resume\n");
     return 130;
   }
-
-  // Collect.
-  const std::set<std::string> gap_keys{"intruders.gap_over_d", "intruders.gap"};
-  struct Row {
-    const CaseState* c;
-    json s;
-    double gap_over_d, work, area;
-    std::string curve;
-    std::string seed;
-  };
-  std::vector<Row> rows;
-  for (const auto& c : cases) {
-    if (!c.done) continue;
-    Row r{&c, read_json(c.dir / "summary.json"), 0, 0, 0, "", ""};
-    const json& cfg = r.s["config"];
-    const double d = cfg["particles"].contains("diameter")
-                         ? cfg["particles"]["diameter"].get<double>()
-                         : 0.5 * (cfg["particles"]["diameter_min"].get<double>() +
-                                  cfg["particles"]["diameter_max"].get<double>());
-    r.gap_over_d = cfg["intruders"]["gap"].get<double>() / d;
-    r.work = r.s["work_J"].get<double>();
-    r.area = rod_reference_area(cfg["intruders"]["shape"] == "square",
-                                cfg["intruders"]["width"].get<double>(),
-                                cfg["intruders"]["length"].get<double>());
-    for (const auto& [k, v] : c.spec.varied) {
-      if (gap_keys.count(k)) continue;
-      if (k == "bed.seed") {
-        r.seed = v;
-        continue;
-      }
-      r.curve += (r.curve.empty() ? "" : ",") + k + "=" + v;
-    }
-    rows.push_back(r);
-  }
-  json curves = json::object();
-  std::map<std::string, CurveSummary> summaries;
-  std::map<std::string, std::vector<const Row*>> by_curve;
-  for (const auto& r : rows) by_curve[r.curve].push_back(&r);
-  for (const auto& [name, members] : by_curve) {
-    std::map<double, std::vector<double>> at_gap;
-    std::map<std::string, std::vector<std::pair<double, double>>> by_seed;
-    for (const Row* r : members) {
-      at_gap[std::round(r->gap_over_d * 1e9) / 1e9].push_back(r->work);
-      by_seed[r->seed].push_back({r->gap_over_d, r->work});
-    }
-    std::vector<CurvePoint> pts;
-    for (const auto& [g, ws] : at_gap) {
-      double m = 0, v = 0;
-      for (double w : ws) m += w;
-      m /= ws.size();
-      for (double w : ws) v += (w - m) * (w - m);
-      pts.push_back({g, m, ws.size() > 1 ? std::sqrt(v / (ws.size() - 1)) : 0.0, int(ws.size())});
-    }
-    std::vector<double> seed_peaks;
-    if (by_seed.size() > 1)
-      for (const auto& [seed, gw] : by_seed)
-        seed_peaks.push_back(std::max_element(gw.begin(), gw.end(), [](auto& a, auto& b) {
-                               return a.second < b.second;
-                             })->first);
-    const CurveSummary cs = summarize_curve(pts, 11.0, seed_peaks);
-    summaries[name] = cs;
-    json points = json::array();
-    for (const auto& p : pts)
-      points.push_back({{"gap_over_d", p.gap_over_d}, {"work_J", p.work}, {"work_std_J", p.spread},
-                        {"seeds", p.seeds}, {"W_over_Wstar", p.work / cs.w_star},
-                        {"W_over_A_J_per_m2", p.work / members.front()->area}});
-    curves[name.empty() ? "all" : name] = {
-        {"W_star_J", cs.w_star},
-        {"peak_gap_over_d", cs.peak_gap_over_d},
-        {"peak_gap_over_d_uncertainty", cs.peak_uncertainty},
-        {"plateau_J", cs.plateau},
-        {"plateau_points", cs.plateau_points},
-        {"plateau_from_gap_over_d", 11.0},
-        {"peak_over_plateau", cs.peak_over_plateau},
-        {"W_star_over_A_J_per_m2", cs.w_star / members.front()->area},
-        {"reference_area_m2", members.front()->area},
-        {"seed_peaks_gap_over_d", seed_peaks},
-        {"points", points}};
-  }
-  std::string csv = "case";
-  for (const auto& k : spec.keys) csv += "," + k;
-  csv += ",gap_over_d,work_J,W_over_Wstar,is_peak,W_over_A_J_per_m2,particles,wall_time_s\n";
-  for (const auto& r : rows) {
-    const CurveSummary& cs = summaries[r.curve];
-    csv += r.c->spec.name;
-    for (const auto& k : spec.keys) csv += "," + r.c->spec.varied.at(k);
-    const bool peak = std::fabs(r.gap_over_d - cs.peak_gap_over_d) < 1e-9;
-    csv += fmt::format(",{:.6g},{:.9g},{:.6g},{},{:.6g},{},{:.4g}\n", r.gap_over_d, r.work,
-                       r.work / cs.w_star, peak ? 1 : 0, r.work / r.area,
-                       r.s["particles"].get<std::size_t>(), r.s["wall_time_s"].get<double>());
-  }
-  write_text_atomically(out / "sweep.csv", csv);
-  const json sj = {{"sweep", o.sweep}, {"base", spec.base}, {"mode", spec.zip ? "zip" : "product"},
-                   {"cases", cases.size()}, {"finished", rows.size()}, {"curves", curves}};
-  write_text_atomically(out / "sweep.json", sj.dump(2) + "\n");
-  std::size_t failed = 0;
-  for (const auto& c : cases) failed += c.failed;
-  for (const auto& [name, cs] : summaries)
-    fmt::print("{}: W* = {:.4g} J at s/d = {} +- {:.2g}; plateau (s/d > 11) {}; peak/plateau {}\n",
-               name.empty() ? "curve" : name, cs.w_star, cs.peak_gap_over_d, cs.peak_uncertainty,
-               cs.plateau_points ? fmt::format("{:.4g} J", cs.plateau) : "n/a",
-               cs.plateau_points ? fmt::format("{:.3f}", cs.peak_over_plateau) : "n/a");
-  fmt::print("results in {} ({} cases{})\n", out.string(), rows.size(),
-             failed ? fmt::format(", {} FAILED", failed) : "");
-  return failed ? 1 : 0;
+  return collect(o, spec, cases, out) ? 1 : 0;
 }
 
 }  // namespace intrude::app

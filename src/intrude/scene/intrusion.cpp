@@ -14,7 +14,7 @@ std::array<double, 3> rod_centres(const RunConfig& cfg) {
   return {0.5 * cfg.container.size_x, yc - offset, yc + offset};
 }
 
-double add_rods(World& world, const RunConfig& cfg) {
+Rods add_rods(World& world, const RunConfig& cfg) {
   const IntruderSpec& in = cfg.intruders;
   const auto [xc, y0, y1] = rod_centres(cfg);
   const double half_w = 0.5 * in.width, half_l = 0.5 * in.length;
@@ -25,6 +25,8 @@ double add_rods(World& world, const RunConfig& cfg) {
   // No grain under the rods (an empty world, e.g. placeholders before a checkpoint is loaded).
   const double bottom = (top > -1e300 ? top : 0.0) + in.start_clearance;
   const double zc = bottom + half_w;
+  Rods rods;
+  rods.bottom_z = bottom;
   for (int r = 0; r < 2; ++r) {
     Body b;
     b.name = r == 0 ? "rod0" : "rod1";
@@ -36,15 +38,16 @@ double add_rods(World& world, const RunConfig& cfg) {
     b.material = kIntruderMaterial;
     b.velocity = {0.0, 0.0, -in.speed};
     b.reference = centre;
+    rods.body[r] = world.bodies.size();
     world.add_body(b);
   }
-  return bottom;
+  return rods;
 }
 
-IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface_height,
-                              const ProgressFn& progress, const IntrusionCheckpointFn& checkpoint,
-                              std::uint64_t checkpoint_every, const IntrusionState* resume,
-                              std::vector<ForceSample> resume_samples,
+IntrusionResult run_intrusion(World& world, const RunConfig& cfg, const Rods& rods,
+                              double surface_height, const ProgressFn& progress,
+                              const IntrusionCheckpointFn& checkpoint,
+                              std::uint64_t checkpoint_every, IntrusionResume* resume,
                               const SnapshotFn& snapshot) {
   using Clock = std::chrono::steady_clock;
   const auto t_start = Clock::now();
@@ -52,16 +55,16 @@ IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface
   IntrusionState st;
   IntrusionResult res;
   if (resume) {
-    st = *resume;
-    res.samples = std::move(resume_samples);
+    st = resume->state;
+    res.samples = std::move(resume->samples);
   } else {
     st.times_at_start = world.stage_times();
-    st.start_bottom_z = add_rods(world, cfg);
+    st.start_bottom_z = rods.bottom_z;
     st.depth0 = surface_height - st.start_bottom_z;  // negative: starts above the surface
     st.steps = static_cast<std::uint64_t>(
         std::ceil((cfg.intruders.depth - st.depth0) / (speed * dt) - 1e-9));
   }
-  const std::size_t rod0 = world.bodies.size() - 2, rod1 = world.bodies.size() - 1;
+  const std::size_t rod0 = rods.body[0], rod1 = rods.body[1];
   auto sample = [&](std::uint64_t s) {
     ForceSample fs;
     fs.time = dt * static_cast<double>(s);
@@ -117,7 +120,7 @@ IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface
     if (progress && (st.step == st.steps || Clock::now() - last_report > std::chrono::seconds(2))) {
       last_report = Clock::now();
       const double elapsed = std::chrono::duration<double>(last_report - t_start).count();
-      const double done_here = resume ? double(st.step - resume->step) : double(st.step);
+      const double done_here = resume ? double(st.step - resume->state.step) : double(st.step);
       progress({"intrude", double(st.step) / double(st.steps), world.time(), cur.depth,
                 elapsed > 0 ? world.particles.size() * done_here / elapsed : 0.0, elapsed});
     }

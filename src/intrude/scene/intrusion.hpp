@@ -30,6 +30,19 @@ struct IntrusionState {
   ForceSample prev{};              // the sample of the last step
   StageTimes times_at_start{};     // the world's stage times when the intrusion began
 };
+// The two rods of an intrusion: their indices in world.bodies and the height of their bottom
+// when they were placed.
+struct Rods {
+  std::array<std::size_t, 2> body{};
+  double bottom_z = 0.0;  // m
+};
+
+// An intrusion continued from a checkpoint: where it stood and the samples recorded so far.
+struct IntrusionResume {
+  IntrusionState state;
+  std::vector<ForceSample> samples;
+};
+
 // Called after the step at which the rods reach each depth of `snapshot_depths`.
 using SnapshotFn = std::function<void(const World&, double depth)>;
 // Called every `checkpoint_every` steps (the caller decides how often to write one).
@@ -48,21 +61,20 @@ struct IntrusionResult {
   std::vector<ForceSample> samples;  // step 0, every run.output_every steps, and the last step
 };
 
-// Adds the two rods to a settled-bed world (bodies 5 and 6). Returns the rods' bottom height.
-double add_rods(World& world, const RunConfig& cfg);
+// Adds the two rods to a settled-bed world (as the last two bodies). To resume an intrusion,
+// add them to a fresh container and then World::load the checkpoint: the placeholders are
+// overwritten with the rods as they were.
+Rods add_rods(World& world, const RunConfig& cfg);
 
 // Rod centre positions (x, y) for a config: {x, y0, y1}.
 std::array<double, 3> rod_centres(const RunConfig& cfg);
 
-// Runs the intrusion on a settled-bed world (adds the rods). With `resume`, `world` already
-// holds rods and state loaded from a checkpoint together with `resume_samples`, and the run
-// continues bit for bit.
-IntrusionResult run_intrusion(World& world, const RunConfig& cfg, double surface_height,
-                              const ProgressFn& progress,
+// Pushes `rods` (placed by add_rods) into the settled bed of `world`. With `resume`, `world`
+// holds rods and state loaded from a checkpoint, and the run continues bit for bit.
+IntrusionResult run_intrusion(World& world, const RunConfig& cfg, const Rods& rods,
+                              double surface_height, const ProgressFn& progress,
                               const IntrusionCheckpointFn& checkpoint = {},
                               std::uint64_t checkpoint_every = 2000,
-                              const IntrusionState* resume = nullptr,
-                              std::vector<ForceSample> resume_samples = {},
-                              const SnapshotFn& snapshot = {});
+                              IntrusionResume* resume = nullptr, const SnapshotFn& snapshot = {});
 
 }  // namespace intrude

@@ -1,0 +1,53 @@
+// The checkpoints of `intrude run`: a bed preparation (bed.partial, or <key>.partial in the bed
+// cache) and an intrusion (intrusion.checkpoint). Each file is a magic number, the fingerprint
+// of the config it belongs to, the scene's own state record, and World::save. A file of another
+// config is not resumed; a truncated or corrupt one is an error (std::runtime_error).
+//
+// Layout (native byte order, strings as a uint64 length then the bytes):
+//   bed:       u64 "BPARTL02" | string fingerprint | BedResume (raw) | World
+//   intrusion: u64 "ITNRCK01" | string fingerprint | IntrusionState (raw) |
+//              u64 n | n ForceSample (raw) | string bed record (JSON, bed_stats_json + "cached") |
+//              World (with the two rods)
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "intrude/scene/bed.hpp"
+#include "intrude/scene/intrusion.hpp"
+
+namespace intrude {
+
+inline constexpr std::uint64_t kBedCheckpointMagic = 0x32304c5452415042ull;        // "BPARTL02"
+inline constexpr std::uint64_t kIntrusionCheckpointMagic = 0x31304b43524e5449ull;  // "ITNRCK01"
+
+// What a checkpoint must match to be resumed: the resolved config, except what cannot change
+// results (run environment and outputs).
+std::string run_fingerprint(const RunConfig& cfg);
+
+void write_bed_checkpoint(std::ostream& out, const std::string& fingerprint, const World& world,
+                          const BedResume& resume);
+// Reads a bed checkpoint into `world` (a fresh container) and `resume`. False, with nothing
+// read into them, when the file is not a bed checkpoint or belongs to another fingerprint.
+bool read_bed_checkpoint(std::istream& in, const std::string& fingerprint, World& world,
+                         BedResume& resume);
+
+// The settled bed an intrusion started from, as its checkpoint records it.
+struct CheckpointedBed {
+  BedStats stats;
+  bool cached = false;  // came from the bed cache
+};
+
+void write_intrusion_checkpoint(std::ostream& out, const std::string& fingerprint,
+                                const World& world, const IntrusionState& state,
+                                const std::vector<ForceSample>& samples,
+                                const CheckpointedBed& bed);
+// Reads an intrusion checkpoint. `world` must be a fresh container with placeholder rods
+// (add_rods), which World::load overwrites. False, with nothing read into world, resume and
+// bed, when the file is not an intrusion checkpoint or belongs to another fingerprint.
+bool read_intrusion_checkpoint(std::istream& in, const std::string& fingerprint, World& world,
+                               IntrusionResume& resume, CheckpointedBed& bed);
+
+}  // namespace intrude

@@ -1,0 +1,192 @@
+// The output files of `intrude run` and the bed cache entries.
+#include "intrude/run/outputs.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <numbers>
+
+#include "intrude/core/version.hpp"
+#include "intrude/io/config.hpp"
+#include "intrude/io/files.hpp"
+#include "intrude/io/vtk.hpp"
+
+namespace intrude {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json stage_times_json(const StageTimes& t) {
+  return {{"neighbor_s", t.neighbor},
+          {"particle_contacts_s", t.pair},
+          {"wall_and_rod_contacts_s", t.boundary},
+          {"integration_s", t.integrate}};
+}
+
+json bed_stats_json(const BedStats& s) {
+  return {{"steps", s.steps},
+          {"simulated_time_s", s.simulated_time},
+          {"wall_time_s", s.wall_time},
+          {"particle_steps_per_second",
+           s.wall_time > 0 ? double(s.particles) * double(s.steps) / s.wall_time : 0.0},
+          {"energy_ratio", s.energy_ratio},
+          {"packing_fraction", s.packing_fraction},
+          {"surface_height_m", s.surface_height},
+          {"particles", s.particles},
+          {"stage_times", stage_times_json(s.stage_times)},
+          {"patch_steps", s.patch_steps},
+          {"patch_particles", s.patch_particles}};
+}
+
+BedStats bed_stats_from_json(const json& j) {
+  BedStats s;
+  s.steps = j.at("steps").get<std::uint64_t>();
+  s.simulated_time = j.at("simulated_time_s").get<double>();
+  s.wall_time = j.at("wall_time_s").get<double>();
+  s.energy_ratio = j.at("energy_ratio").get<double>();
+  s.packing_fraction = j.at("packing_fraction").get<double>();
+  s.surface_height = j.at("surface_height_m").get<double>();
+  s.particles = j.at("particles").get<std::size_t>();
+  s.patch_steps = j.value("patch_steps", std::uint64_t{0});
+  s.patch_particles = j.value("patch_particles", std::size_t{0});
+  return s;
+}
+
+std::string force_csv(const std::vector<ForceSample>& samples) {
+  std::string s =
+      "time_s,depth_m,fz_total_N,fx_rod0_N,fy_rod0_N,fz_rod0_N,fx_rod1_N,fy_rod1_N,fz_rod1_N\n";
+  for (const ForceSample& f : samples)
+    s += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", f.time,
+                     f.depth, f.fz_total, f.rod[0].x, f.rod[0].y, f.rod[0].z, f.rod[1].x,
+                     f.rod[1].y, f.rod[1].z);
+  return s;
+}
+
+std::string bed_csv(const Particles& p) {
+  std::string s = "id,x,y,z,radius,density\n";
+  std::vector<std::uint32_t> slot(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) slot[p.id[k]] = static_cast<std::uint32_t>(k);
+  for (std::uint32_t id = 0; id < p.size(); ++id) {
+    const std::size_t k = slot[id];
+    const double r = p.radius[k];
+    const double density = p.mass[k] / (4.0 / 3.0 * std::numbers::pi * r * r * r);
+    s += fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", id, p.position[k].x,
+                     p.position[k].y, p.position[k].z, r, density);
+  }
+  return s;
+}
+
+RunFigures run_figures(const World& world, int threads) {
+  return {world.particles.size(), world.memory_bytes(), world.pair_list().pairs(), threads};
+}
+
+json run_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cached,
+                      const IntrusionResult& res, const RunFigures& f) {
+  const double n = static_cast<double>(f.particles);
+  const double pss = res.wall_time > 0 ? n * double(res.steps) / res.wall_time : 0.0;
+  const json intrusion = {{"steps", res.steps},
+                          {"wall_time_s", res.wall_time},
+                          {"particle_steps_per_second", pss},
+                          {"final_depth_m", res.final_depth},
+                          {"stage_times", stage_times_json(res.stage_times)}};
+  json bed_summary = bed_stats_json(bed);
+  bed_summary["cached"] = bed_cached;
+  bed_summary["packing_fraction_target"] = cfg.bed.packing_fraction;
+  bed_summary["cache_key"] = bed_cache_key(cfg);
+  return {{"program", "intrude"},
+          {"version", kVersion},
+          {"work_J", res.work},
+          {"work_above_surface_J", res.work_above_surface},
+          {"peak_force_N", res.peak_force},
+          {"particles", f.particles},
+          {"packing_fraction", bed.packing_fraction},
+          {"surface_height_m", bed.surface_height},
+          {"rod_start_bottom_z_m", res.start_bottom_z},
+          {"steps", res.steps},
+          {"wall_time_s", res.wall_time},
+          {"particle_steps_per_second", pss},
+          {"threads", f.threads},
+          {"memory_bytes", f.memory_bytes},
+          {"memory_bytes_per_particle", double(f.memory_bytes) / n},
+          {"pairs_in_list", f.pairs_in_list},
+          {"bed", bed_summary},
+          {"intrusion", intrusion},
+          {"config", config_to_json(cfg)}};
+}
+
+void write_run_outputs(const fs::path& dir, const RunConfig& cfg, const BedStats& bed,
+                       bool bed_cached, const IntrusionResult& res, const RunFigures& figures) {
+  write_text_atomically(dir / "force.csv", force_csv(res.samples));
+  write_text_atomically(dir / "config.toml", config_to_toml(cfg));
+  write_text_atomically(dir / "summary.json",
+                        run_summary_json(cfg, bed, bed_cached, res, figures).dump(2) + "\n");
+}
+
+BedCacheEntry bed_cache_entry(const RunConfig& cfg) {
+  const std::string key = bed_cache_key(cfg);
+  const fs::path dir = bed_cache_directory(cfg.bed.cache_dir);
+  return {dir / (key + ".bed"), dir / (key + ".json"), dir / (key + ".partial")};
+}
+
+bool bed_cache_has(const BedCacheEntry& e) { return fs::exists(e.bed) && fs::exists(e.meta); }
+
+BedStats load_cached_bed(const BedCacheEntry& e, World& world) {
+  std::ifstream meta(e.meta);
+  if (!meta) throw std::runtime_error("cannot read " + e.meta.string());
+  const json m = json::parse(meta);
+  std::ifstream in(e.bed, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + e.bed.string());
+  world.load(in);
+  return bed_stats_from_json(m.at("bed"));
+}
+
+void store_cached_bed(const BedCacheEntry& e, const RunConfig& cfg, const World& world,
+                      const BedStats& stats) {
+  write_atomically(e.bed, [&](std::ostream& o) { world.save(o); }, true);
+  const json m = {{"version", kVersion}, {"key", bed_key_json(cfg)}, {"bed", bed_stats_json(stats)}};
+  write_text_atomically(e.meta, m.dump(2) + "\n");
+}
+
+std::vector<RodGeometry> rod_geometry(const World& world, const RunConfig& cfg, const Rods* rods) {
+  std::vector<RodGeometry> out;
+  if (!rods) return out;
+  for (const std::size_t b : rods->body) {
+    // Zeroed first: the record is written as raw bytes, padding after the bool included.
+    RodGeometry g;
+    std::memset(static_cast<void*>(&g), 0, sizeof g);
+    g.square = cfg.intruders.shape == IntruderShape::kSquare;
+    g.center = world.bodies[b].reference;
+    g.width = cfg.intruders.width;
+    g.length = cfg.intruders.length;
+    out.push_back(g);
+  }
+  return out;
+}
+
+void save_snapshot(const fs::path& dir, const World& world, const RunConfig& cfg, const Rods* rods,
+                   double depth, const std::string& label) {
+  fs::create_directories(dir);
+  const Snapshot s = capture_snapshot(world, depth, label, rod_geometry(world, cfg, rods));
+  write_snapshot((dir / (label + ".snap")).string(), s);
+  write_particles_vtu((dir / (label + "_particles.vtu")).string(), s);
+  write_contacts_vtu((dir / (label + "_contacts.vtu")).string(), s);
+  write_rods_vtu((dir / (label + "_rods.vtu")).string(), s);
+}
+
+void write_snapshot_series(const fs::path& dir) {
+  if (!fs::exists(dir)) return;
+  std::vector<std::pair<double, std::string>> labels;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".snap")
+      labels.push_back({read_snapshot(e.path().string()).time, e.path().stem().string()});
+  std::sort(labels.begin(), labels.end());
+  for (const char* kind : {"particles", "contacts", "rods"}) {
+    std::vector<std::pair<double, std::string>> entries;
+    for (const auto& [t, label] : labels) entries.push_back({t, label + "_" + kind + ".vtu"});
+    write_pvd((dir / (std::string(kind) + ".pvd")).string(), entries);
+  }
+}
+
+}  // namespace intrude

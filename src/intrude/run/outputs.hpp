@@ -1,0 +1,71 @@
+// What `intrude run` writes: force.csv, bed.csv, summary.json, the resolved config.toml, the
+// bed cache entries (<key>.bed and <key>.json) and the snapshots. The text formats are fixed
+// here once; the run command only decides when to write them.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "intrude/analysis/snapshot.hpp"
+#include "intrude/scene/bed.hpp"
+#include "intrude/scene/intrusion.hpp"
+
+namespace intrude {
+
+nlohmann::json stage_times_json(const StageTimes& t);
+
+// The bed record of summary.json, the bed cache's <key>.json and the intrusion checkpoint.
+nlohmann::json bed_stats_json(const BedStats& s);
+// Reads what bed_stats_json wrote (stage times are not read back; patch fields default to 0 for
+// beds cached before replication existed).
+BedStats bed_stats_from_json(const nlohmann::json& j);
+
+// force.csv: a header line, then one line per sample (%.9g).
+std::string force_csv(const std::vector<ForceSample>& samples);
+// bed.csv: id,x,y,z,radius,density of every grain in id order (%.17g: exact).
+std::string bed_csv(const Particles& p);
+
+// Everything summary.json holds besides what the arguments give directly.
+struct RunFigures {
+  std::size_t particles = 0;
+  std::size_t memory_bytes = 0;
+  std::size_t pairs_in_list = 0;
+  int threads = 0;
+};
+RunFigures run_figures(const World& world, int threads);
+
+// summary.json of a finished run.
+nlohmann::json run_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cached,
+                                const IntrusionResult& res, const RunFigures& figures);
+
+// Writes force.csv, config.toml and then summary.json (last: a run is finished when its
+// summary.json exists), each atomically.
+void write_run_outputs(const std::filesystem::path& dir, const RunConfig& cfg,
+                       const BedStats& bed, bool bed_cached, const IntrusionResult& res,
+                       const RunFigures& figures);
+
+// A bed cache entry: the settled world (World::save) and its metadata (version, the key's
+// material and the bed record).
+struct BedCacheEntry {
+  std::filesystem::path bed, meta, partial;  // <key>.bed, <key>.json, <key>.partial
+};
+BedCacheEntry bed_cache_entry(const RunConfig& cfg);
+bool bed_cache_has(const BedCacheEntry& e);
+// Loads the world and the bed record; throws when either file is unreadable.
+BedStats load_cached_bed(const BedCacheEntry& e, World& world);
+void store_cached_bed(const BedCacheEntry& e, const RunConfig& cfg, const World& world,
+                      const BedStats& stats);
+
+// The rods of `world` as a snapshot describes them.
+std::vector<RodGeometry> rod_geometry(const World& world, const RunConfig& cfg,
+                                      const Rods* rods);
+// <label>.snap and its particles, contacts and rods .vtu files in `dir`.
+void save_snapshot(const std::filesystem::path& dir, const World& world, const RunConfig& cfg,
+                   const Rods* rods, double depth, const std::string& label);
+// particles.pvd, contacts.pvd, rods.pvd over every snapshot in `dir`, ordered by time.
+void write_snapshot_series(const std::filesystem::path& dir);
+
+}  // namespace intrude
