@@ -263,11 +263,11 @@ TEST(RunFingerprint, IgnoresTheRunEnvironmentAndOutputsOnly) {
 
 TEST(RunOutputs, ForceCsvText) {
   const std::vector<ForceSample> s{{0.0, -0.001, 0.0, {Vec3{}, Vec3{}}},
-                                   {1e-5, 0.25, 1.0 / 3.0, {Vec3{1, 2, 3}, Vec3{-4, 5e-7, 6}}}};
+                                   {1.23456789e-5, 0.25, 1.0 / 3.0, {Vec3{1, 2, 3}, Vec3{-4, 5e-7, 6}}}};
   EXPECT_EQ(force_csv(s),
             "time_s,depth_m,fz_total_N,fx_rod0_N,fy_rod0_N,fz_rod0_N,fx_rod1_N,fy_rod1_N,fz_rod1_N\n"
             "0,-0.001,0,0,0,0,0,0,0\n"
-            "1e-05,0.25,0.333333333,1,2,3,-4,5e-07,6\n");
+            "1.23456789e-05,0.25,0.333333333,1,2,3,-4,5e-07,6\n");
 }
 
 TEST(RunOutputs, BedCsvInIdOrderWithExactValues) {
