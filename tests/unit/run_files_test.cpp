@@ -13,27 +13,15 @@
 #include "intrude/io/config.hpp"
 #include "intrude/run/checkpoint.hpp"
 #include "intrude/run/outputs.hpp"
+#include "../support/tiny_bed.hpp"
 
 namespace intrude {
 namespace {
 
 namespace fs = std::filesystem;
 
-RunConfig tiny_config(const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> o{"particles.diameter=0.006", "container.size=[0.06, 0.05]",
-                             "container.fill_height=0.04", "intruders.depth=0.02",
-                             "intruders.gap_over_d=1", "bed.cache=false"};
-  o.insert(o.end(), extra.begin(), extra.end());
-  return parse_run_config("", "tiny", o);
-}
-
-World poured(const RunConfig& cfg, int steps) {
-  World w = make_container(cfg);
-  insert_particles(w, cfg, particle_count_for(cfg));
-  w.setup();
-  w.run(steps);
-  return w;
-}
+using testing::poured;
+using testing::tiny_config;
 
 BedResume some_bed_resume() {
   BedResume r;
