@@ -5,32 +5,27 @@
 // by two cases at once. Then sweep.csv and sweep.json collect W, W/W*, the peak and plateau.
 // Under MPI (`mpirun -np K intrude sweep ...`, a file system shared by the ranks) each rank takes
 // whole cases: first the beds are prepared, each by one rank, then the remaining cases are dealt
-// out round-robin; rank 0 collects the results.
+// out round-robin; rank 0 collects the results. The child processes are run by case_pool.hpp,
+// the statistics and tables are sweep/results.hpp.
 #include <fmt/format.h>
 #include <omp.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdlib>
-#include <cmath>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #ifdef INTRUDE_HAVE_MPI
 #include <mpi.h>
 #endif
 
+#include "case_pool.hpp"
 #include "commands.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/io/files.hpp"
@@ -43,158 +38,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int sig) { g_stop = sig; }
-
-struct CaseState {
-  SweepCase spec;
-  fs::path dir;
-  fs::path bed_file;  // the cached bed this case needs
-  std::string bed_key;
-  json simulated;  // without_run_environment(resolved config): equal means the same run
-  pid_t pid = 0;
-  bool done = false, failed = false;
-};
-
-// A case is finished when its summary.json exists (written last and atomically).
-bool finished(const CaseState& c) { return fs::exists(c.dir / "summary.json"); }
-
-pid_t launch(const std::string& exe, const std::string& base,
-             const CaseState& c, int threads) {
-  std::vector<std::string> args{exe, "run", base};
-  for (const auto& o : c.spec.overrides) {
-    args.push_back("--set");
-    args.push_back(o);
-  }
-  args.push_back("--set");
-  args.push_back("run.threads=" + std::to_string(threads));
-  args.push_back("--out");
-  args.push_back(c.dir.string());
-  args.push_back("--quiet");
-  fs::create_directories(c.dir);
-  const std::string log = (c.dir / "log.txt").string();
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGKILL);  // a killed sweep takes its cases with it
-    FILE* f = std::freopen(log.c_str(), "w", stdout);
-    if (f) dup2(fileno(stdout), fileno(stderr));
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(exe.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-// How the cases are run: `slots` child runs at a time with `per_case` threads each.
-struct Pool {
-  std::string base;
-  int slots = 1, per_case = 1;
-  bool quiet = false;  // no progress lines
-};
-
-// Starts what can start, up to `slots` running: a case whose bed is cached, or whose bed
-// nobody is preparing yet (one bed is never prepared by two cases at once).
-void start_ready(std::vector<CaseState*>& todo, const std::string& exe, const Pool& pool) {
-  std::set<std::string> preparing;
-  int running = 0;
-  for (const CaseState* c : todo)
-    if (c->pid > 0) {
-      ++running;
-      if (!fs::exists(c->bed_file)) preparing.insert(c->bed_key);
-    }
-  for (CaseState* c : todo) {
-    if (g_stop || running >= pool.slots) break;
-    if (c->done || c->failed || c->pid > 0) continue;
-    const bool cached = fs::exists(c->bed_file);
-    if (!cached && preparing.count(c->bed_key)) continue;
-    if (!cached) preparing.insert(c->bed_key);
-    c->pid = launch(exe, pool.base, *c, pool.per_case);
-    ++running;
-  }
-}
-
-std::size_t count_running(const std::vector<CaseState*>& todo) {
-  return static_cast<std::size_t>(
-      std::count_if(todo.begin(), todo.end(), [](const CaseState* c) { return c->pid > 0; }));
-}
-
-void stop_running(const std::vector<CaseState*>& todo) {
-  for (const CaseState* c : todo)
-    if (c->pid > 0) kill(c->pid, SIGTERM);
-}
-
-// Records the exit of child `pid`: done if it exited 0 with its summary.json, else failed
-// (unless the sweep is being stopped). Returns whether it finished.
-bool reap(std::vector<CaseState*>& todo, pid_t pid, int status) {
-  for (CaseState* c : todo) {
-    if (c->pid != pid) continue;
-    c->pid = 0;
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && finished(*c)) {
-      c->done = true;
-      return true;
-    }
-    if (!g_stop) {
-      c->failed = true;
-      fmt::print(stderr, "sweep: case {} failed (see {})\n", c->spec.name, (c->dir / "log.txt").string());
-    }
-  }
-  return false;
-}
-
-// A progress line at most once a second, with an ETA from the cases finished by this process.
-class PoolReport {
- public:
-  PoolReport(bool quiet, std::size_t total) : quiet_(quiet), total_(total) {}
-  void finished_one() { ++finished_now_; }
-  void operator()(const std::vector<CaseState*>& todo) {
-    const auto now = std::chrono::steady_clock::now();
-    if (quiet_ || now - last_ <= std::chrono::seconds(1)) return;
-    last_ = now;
-    std::size_t done = 0;
-    for (const CaseState* c : todo) done += c->done;
-    const std::size_t mine = todo.size();
-    const double elapsed = std::chrono::duration<double>(now - t0_).count();
-    const double eta = finished_now_ ? elapsed / finished_now_ * (mine - done) : 0.0;
-    fmt::print(stderr, "sweep: {}/{} done here ({} cases in all), {} running, ETA {:.0f} s\n",
-               done, mine, total_, count_running(todo), eta);
-  }
-
- private:
-  bool quiet_;
-  std::size_t total_;
-  std::size_t finished_now_ = 0;
-  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now(), last_ = t0_;
-};
-
-// Runs the given cases as child `intrude run`s, pool.slots at a time; `total` is the sweep's
-// size for the progress line. Returns false if interrupted (SIGINT/SIGTERM: the running cases
-// are stopped).
-bool run_cases(std::vector<CaseState*>& todo, const Pool& pool, bool quiet, std::size_t total) {
-  const std::string exe = fs::read_symlink("/proc/self/exe").string();
-  PoolReport report(quiet, total);
-  for (;;) {
-    start_ready(todo, exe, pool);
-    if (count_running(todo) == 0) break;
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
-    if (pid < 0) {
-      if (errno != EINTR) break;
-      if (g_stop) stop_running(todo);
-      continue;
-    }
-    if (reap(todo, pid, status)) report.finished_one();
-    if (g_stop) {
-      stop_running(todo);
-      continue;
-    }
-    report(todo);
-  }
-  return !g_stop;
-}
 
 json read_json(const fs::path& p) {
   std::ifstream in(p);
@@ -257,18 +100,6 @@ std::vector<CaseState> plan_cases(const SweepSpec& spec, const fs::path& out, co
     cases.push_back(c);
   }
   return cases;
-}
-
-// SIGINT and SIGTERM set g_stop. Without SA_RESTART, so that waitpid returns EINTR and the
-// running cases are stopped at once (std::signal restarts waitpid, and a SIGTERM would wait
-// for the running cases to finish).
-void install_stop_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
 }
 
 // This process's share of the sweep.
