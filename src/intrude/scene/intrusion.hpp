@@ -70,7 +70,8 @@ Rods add_rods(World& world, const RunConfig& cfg);
 std::array<double, 3> rod_centres(const RunConfig& cfg);
 
 // Pushes `rods` (placed by add_rods) into the settled bed of `world`. With `resume`, `world`
-// holds rods and state loaded from a checkpoint, and the run continues bit for bit.
+// holds rods and state loaded from a checkpoint, and the run continues bit for bit (the
+// resumed samples are moved into the result).
 IntrusionResult run_intrusion(World& world, const RunConfig& cfg, const Rods& rods,
                               double surface_height, const ProgressFn& progress,
                               const IntrusionCheckpointFn& checkpoint = {},
