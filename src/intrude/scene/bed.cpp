@@ -11,6 +11,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "intrude/core/constants.hpp"
 #include "intrude/neighbor/cell_grid.hpp"
 #include "intrude/neighbor/pair_list.hpp"
 #include "intrude/neighbor/periodic_images.hpp"
@@ -67,7 +68,7 @@ World make_container(const RunConfig& cfg) {
   wall("wall_y1", {0, ly, 0}, {0, -1, 0});
 
   w.settings.timestep = cfg.run.timestep;
-  w.settings.gravity = {0.0, 0.0, -9.81};
+  w.settings.gravity = {0.0, 0.0, -kGravity};
   w.settings.skin = cfg.run.skin_over_d * ps.smallest_diameter();
   return w;
 }
@@ -230,7 +231,7 @@ double settling_energy_ratio(const World& world, const RunConfig& cfg) {
   if (n == 0) return 0.0;
   const double d = cfg.particles.mean_diameter();
   const double m = cfg.particles.density * cfg.particles.mean_volume();
-  return world.kinetic_energy() / static_cast<double>(n) / (m * 9.81 * d);
+  return world.kinetic_energy() / static_cast<double>(n) / (m * kGravity * d);
 }
 
 double densify_friction_for(double target) {
@@ -451,7 +452,7 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
                                                               : cfg.bed.pour_packing_fraction;
         fall = std::max(ztop * (1.0 - phi_c / phi_end), 2.0 * cfg.particles.largest_diameter());
       }
-      state.fall_time = std::sqrt(2.0 * fall / 9.81);
+      state.fall_time = std::sqrt(2.0 * fall / kGravity);
     }
     world.setup();
   }

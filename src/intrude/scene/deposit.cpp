@@ -16,6 +16,7 @@
 #include <random>
 #include <vector>
 
+#include "intrude/core/constants.hpp"
 #include "intrude/neighbor/cell_grid.hpp"
 #include "intrude/neighbor/pair_list.hpp"
 #include "intrude/scene/bed.hpp"
@@ -361,7 +362,7 @@ double compress_under_weight(std::vector<Vec3>& pos, const std::vector<double>& 
                              const World& world, double density, double area) {
   const std::size_t n = pos.size();
   if (n == 0) return 0.0;
-  constexpr double g = 9.81;
+  constexpr double g = kGravity;
   const auto ball = [](double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; };
   double top = 0.0, volume = 0.0, rmax = 0.0;
   for (std::size_t i = 0; i < n; ++i) {

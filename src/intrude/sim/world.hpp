@@ -13,6 +13,7 @@
 #include "intrude/contact/batch_gather.hpp"
 #include "intrude/contact/hertz_batch.hpp"
 #include "intrude/contact/hertz_history.hpp"
+#include "intrude/core/constants.hpp"
 #include "intrude/core/material.hpp"
 #include "intrude/core/particles.hpp"
 #include "intrude/neighbor/cell_grid.hpp"
@@ -22,8 +23,8 @@
 namespace intrude {
 
 struct WorldSettings {
-  double timestep = 5e-6;           // s
-  Vec3 gravity{0.0, 0.0, -9.81};    // m/s^2
+  double timestep = kPaperTimestep;  // s
+  Vec3 gravity{0.0, 0.0, -kGravity};  // m/s^2
   double skin = 0.0;                // Verlet skin, m (0: 0.25 * smallest diameter, set at setup)
   int sort_every_rebuilds = 20;     // spatial sort of particle slots every N rebuilds (0: never)
   // Fill the contact batches eight pairs at a time from whole records (contact/batch_gather.hpp)
