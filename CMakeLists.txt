@@ -53,7 +53,7 @@ intrude_module(sim SOURCES src/intrude/sim/world.cpp
 intrude_module(scene SOURCES src/intrude/scene/bed.cpp src/intrude/scene/deposit.cpp src/intrude/scene/intrusion.cpp
                src/intrude/scene/measure.cpp
                DEPS intrude_sim)
-intrude_module(io SOURCES src/intrude/io/config.cpp src/intrude/io/scene_file.cpp
+intrude_module(io SOURCES src/intrude/io/config.cpp src/intrude/io/config_schema.cpp src/intrude/io/scene_file.cpp
                src/intrude/io/files.cpp src/intrude/io/progress.cpp
                src/intrude/io/toml_reader.cpp src/intrude/io/vtk.cpp
                DEPS intrude_scene tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
@@ -64,6 +64,7 @@ intrude_module(analysis SOURCES src/intrude/analysis/snapshot.cpp src/intrude/an
 intrude_module(sweep SOURCES src/intrude/sweep/sweep.cpp DEPS intrude_io)
 
 add_subdirectory(apps/intrude)
+add_subdirectory(tools)
 
 if(INTRUDE_BUILD_TESTS)
   enable_testing()

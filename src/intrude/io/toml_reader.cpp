@@ -8,20 +8,33 @@
 
 namespace intrude {
 
-std::string describe(const toml::node& n) {
+namespace {
+
+// A value as a config would write it: numbers in their shortest round-trip form (0.8, not
+// 0.80000000000000004), floats with a point or exponent (0.0), arrays as [a, b].
+std::string value_text(const toml::node& n) {
+  if (n.is_string()) return '"' + n.value<std::string>().value_or("") + '"';
+  if (n.is_table()) return "a table";
+  if (const toml::array* a = n.as_array()) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < a->size(); ++i) s += (i ? ", " : "") + value_text((*a)[i]);
+    return s + "]";
+  }
+  if (n.is_floating_point()) {
+    const double v = n.value<double>().value();
+    std::string s = fmt::format("{}", v);
+    if (std::isfinite(v) && s.find_first_of(".e") == std::string::npos) s += ".0";
+    return s;
+  }
   std::ostringstream s;
-  if (n.is_string())
-    s << '"' << n.value<std::string>().value_or("") << '"';
-  else if (n.is_table())
-    s << "a table";
-  else
-    n.visit([&](const auto& v) {
-      if constexpr (toml::is_array<decltype(v)>)
-        s << "an array " << v;
-      else
-        s << v;
-    });
+  n.visit([&](const auto& v) { s << v; });
   return s.str();
+}
+
+}  // namespace
+
+std::string describe(const toml::node& n) {
+  return n.is_array() ? "an array " + value_text(n) : value_text(n);
 }
 
 toml::table parse_toml(const std::string& text, const std::string& source, const char* kind) {

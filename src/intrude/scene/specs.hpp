@@ -1,11 +1,14 @@
 // Plain descriptions of what `intrude run` simulates: particles, container, walls, intruders,
 // bed preparation and run control. Defaults reproduce Pravin et al. 2021 (Table I, Sec. II.A).
-// io/config.cpp fills these from TOML and validates them; scene/ turns them into a World.
+// The config keys that fill these (type, unit, allowed values, help) are declared in
+// io/config_schema.cpp; scene/ turns them into a World.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "intrude/core/constants.hpp"
 
 namespace intrude {
 
@@ -20,18 +23,21 @@ struct ParticleSpec {
   double friction = 0.5;         // particle-particle
 
   bool polydisperse() const { return diameter_max > 0.0; }
+  // The d of every "_over_d" key and of gap_over_d: the mean of the diameter distribution.
   double mean_diameter() const {
     return polydisperse() ? 0.5 * (diameter_min + diameter_max) : diameter;
   }
   double smallest_diameter() const { return polydisperse() ? diameter_min : diameter; }
   double largest_diameter() const { return polydisperse() ? diameter_max : diameter; }
   double mean_volume() const;  // m^3, of the diameter distribution
+  bool operator==(const ParticleSpec&) const = default;
 };
 
 struct ContainerSpec {
   double size_x = 0.25;       // m
   double size_y = 0.25;       // m
   double fill_height = 0.10;  // m
+  bool operator==(const ContainerSpec&) const = default;
 };
 
 struct SurfaceMaterialSpec {  // walls or intruders (bodies of infinite mass and radius)
@@ -39,6 +45,7 @@ struct SurfaceMaterialSpec {  // walls or intruders (bodies of infinite mass and
   double poisson_ratio = 0.3;
   double restitution = 0.2;   // with particles
   double friction = 0.5;      // with particles
+  bool operator==(const SurfaceMaterialSpec&) const = default;
 };
 
 enum class IntruderShape { kSquare, kCylinder };
@@ -48,10 +55,12 @@ struct IntruderSpec {
   double width = 5e-3;            // m, side of the square or diameter of the cylinder
   double length = 0.05;           // m, along x
   double gap = 6e-3;              // m, edge to edge along y (resolved from gap_over_d)
+  double gap_over_d = 3.0;        // the gap in mean particle diameters (resolved from gap)
   double speed = 1.0;             // m/s, downwards
   double depth = 0.08;            // m below the free surface
   double start_clearance = 0.5e-3;  // m between the highest grain under the rods and their bottom
   SurfaceMaterialSpec material;
+  bool operator==(const IntruderSpec&) const = default;
 };
 
 // How the grains get into the container: inserted at random in a loose column and poured, or
@@ -80,21 +89,24 @@ struct BedSpec {
   double wall_margin_over_d = 3.0;      // packing fraction measured this far from walls/surface
   bool cache = true;
   std::string cache_dir;                // "" = $XDG_CACHE_HOME/intrude/beds or ~/.cache/...
+  bool operator==(const BedSpec&) const = default;
 };
 
 struct RunSpec {
-  double timestep = 5e-6;             // s
+  double timestep = kPaperTimestep;   // s
   int threads = 0;                    // 0 = all cores
   int output_every = 10;              // steps between force.csv rows
   double skin_over_d = 0.25;          // Verlet skin in smallest diameters
   double max_timestep_fraction = 0.2; // of the Rayleigh time
   double checkpoint_interval = 300.0;  // s of wall time between checkpoints (0: none)
+  bool operator==(const RunSpec&) const = default;
 };
 
 struct OutputSpec {
   bool snapshots = true;
   // Depths (m below the free surface) of the intrusion snapshots: the paper's Figs. 1, 5-9, 14.
   std::vector<double> snapshot_depths{0.003, 0.01, 0.0105, 0.02, 0.04, 0.05, 0.08};
+  bool operator==(const OutputSpec&) const = default;
 };
 
 struct RunConfig {
@@ -105,6 +117,7 @@ struct RunConfig {
   BedSpec bed;
   RunSpec run;
   OutputSpec output;
+  bool operator==(const RunConfig&) const = default;
 };
 
 // Rayleigh time of the smallest particle, T_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766).
