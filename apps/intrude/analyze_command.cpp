@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "intrude/analysis/fields.hpp"
+#include "intrude/io/config.hpp"
 #include "intrude/io/files.hpp"
 
 namespace intrude::app {
@@ -31,9 +32,7 @@ RunInfo run_info(const fs::path& run) {
   const json s = json::parse(in);
   const json& c = s.at("config");
   RunInfo r;
-  r.d = c["particles"].contains("diameter")
-            ? c["particles"]["diameter"].get<double>()
-            : 0.5 * (c["particles"]["diameter_min"].get<double>() + c["particles"]["diameter_max"].get<double>());
+  r.d = config_from_json(c).particles.mean_diameter();
   r.speed = c["intruders"]["speed"].get<double>();
   r.width = c["intruders"]["width"].get<double>();
   r.length = c["intruders"]["length"].get<double>();

@@ -317,11 +317,7 @@ int sweep_command(const SweepOptions& o) {
     if (!c.done) continue;
     Row r{&c, read_json(c.dir / "summary.json"), 0, 0, 0, "", ""};
     const json& cfg = r.s["config"];
-    const double d = cfg["particles"].contains("diameter")
-                         ? cfg["particles"]["diameter"].get<double>()
-                         : 0.5 * (cfg["particles"]["diameter_min"].get<double>() +
-                                  cfg["particles"]["diameter_max"].get<double>());
-    r.gap_over_d = cfg["intruders"]["gap"].get<double>() / d;
+    r.gap_over_d = config_from_json(cfg).intruders.gap_over_d;
     r.work = r.s["work_J"].get<double>();
     r.area = rod_reference_area(cfg["intruders"]["shape"] == "square",
                                 cfg["intruders"]["width"].get<double>(),

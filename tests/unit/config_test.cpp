@@ -1,8 +1,14 @@
 // Config reading: defaults reproduce Table I and Sec. II.A; overrides; every bad input is an
 // error that names the key, the value and what is allowed.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
 #include "intrude/io/config.hpp"
+#include "intrude/io/config_schema.hpp"
 
 namespace intrude {
 namespace {
@@ -80,6 +86,137 @@ TEST(Config, BedCacheKeyDependsOnlyOnBedParameters) {
   EXPECT_NE(bed_cache_key(a), bed_cache_key(rep));
   EXPECT_EQ(bed_cache_key(a), bed_cache_key(parse_run_config("", "t", {"bed.replicate=[1, 1]"})));
   EXPECT_EQ(config_to_json(parse_run_config(config_to_toml(rep), "resolved")), config_to_json(rep));
+}
+
+// The bed-cache key of the quick example as the code before the key table computed it: a
+// change here invalidates every cached bed (bump "format" in bed_key_json on purpose instead).
+TEST(Config, BedKeyOfTheQuickExampleIsPinned) {
+  const RunConfig c = load_run_config(std::string(INTRUDE_SOURCE_DIR) + "/examples/quick.toml");
+  EXPECT_EQ(bed_key_json(c).dump(),
+            R"({"bed":{"densify_friction":0.1,"insertion_packing_fraction":0.3,)"
+            R"("max_settle_time":5.0,"packing_fraction":0.0,"particle_count":0,)"
+            R"("pour_packing_fraction":0.6,"seed":1,"settle_check_interval":0.002,)"
+            R"("settle_energy_ratio":0.0001},"container":{"fill_height":0.08,"size":[0.12,0.1]},)"
+            R"("format":3,"particles":{"density":1100.0,"diameter":0.006,"friction":0.5,)"
+            R"("poisson_ratio":0.3,"restitution":0.2,"youngs_modulus":5000000.0},)"
+            R"("run":{"skin_over_d":0.25,"timestep":5e-06},"walls":{"friction":0.5,)"
+            R"("poisson_ratio":0.3,"restitution":0.2,"youngs_modulus":5000000.0}})");
+  EXPECT_EQ(bed_cache_key(c), "06a0b4e0a88e08bf");
+  // The cache directory and the thread count are not part of it.
+  EXPECT_EQ(bed_cache_key(load_run_config(std::string(INTRUDE_SOURCE_DIR) + "/examples/quick.toml",
+                                          {"bed.cache_dir=/elsewhere", "run.threads=2"})),
+            "06a0b4e0a88e08bf");
+}
+
+std::vector<RunConfig> varied_configs() {
+  return {parse_run_config("", "t"),
+          load_run_config(std::string(INTRUDE_SOURCE_DIR) + "/examples/quick.toml"),
+          load_run_config(std::string(INTRUDE_SOURCE_DIR) + "/examples/paper.toml"),
+          parse_run_config("", "t", {"particles.diameter_min=0.0008", "particles.diameter_max=0.0016",
+                                     "intruders.gap_over_d=4.5", "intruders.shape=cylinder"}),
+          parse_run_config("", "t", {"intruders.gap=0.0037", "walls.friction=0.1",
+                                     "bed.packing_fraction=0.62", "bed.cache=false"}),
+          parse_run_config("", "t", {"bed.method=deposit", "output.snapshot_depths=[0.05, 0.01]",
+                                     "output.snapshots=false", "bed.particle_count=1000"}),
+          parse_run_config("", "t", {"bed.replicate=[3, 2]", "bed.compact_packing_fraction=0.55",
+                                     "bed.cache_dir=/tmp/beds", "run.threads=3", "bed.seed=7"})};
+}
+
+TEST(Config, ResolvedConfigRoundTripsExactly) {
+  for (const RunConfig& c : varied_configs()) {
+    const nlohmann::json j = config_to_json(c);
+    EXPECT_EQ(config_from_json(j), c) << j.dump();
+    EXPECT_EQ(parse_run_config(config_to_toml(c), "resolved"), c) << config_to_toml(c);
+    // Through the text of summary.json too.
+    EXPECT_EQ(config_from_json(nlohmann::json::parse(j.dump())), c);
+  }
+}
+
+TEST(Config, ResolvedConfigCarriesTheGapInDiameters) {
+  const RunConfig c = parse_run_config("[particles]\ndiameter = 0.004\n", "t", {"intruders.gap_over_d=2.5"});
+  EXPECT_EQ(config_to_json(c)["intruders"]["gap_over_d"], 2.5);
+  const RunConfig m = parse_run_config("[particles]\ndiameter = 0.004\n", "t", {"intruders.gap=0.01"});
+  EXPECT_DOUBLE_EQ(m.intruders.gap_over_d, 2.5);
+  EXPECT_EQ(config_to_json(m)["intruders"]["gap"], 0.01);
+  // A resolved config of a version without gap_over_d: derived from gap.
+  nlohmann::json old = config_to_json(m);
+  old["intruders"].erase("gap_over_d");
+  EXPECT_EQ(config_from_json(old), m);
+  // The fingerprint of a run leaves it out, so that such runs compare equal.
+  EXPECT_EQ(without_run_environment(old), without_run_environment(config_to_json(m)));
+}
+
+TEST(Config, OverrideOfOneAlternativeDropsTheOther) {
+  const std::string base = "[intruders]\ngap_over_d = 3\n";
+  EXPECT_DOUBLE_EQ(parse_run_config(base, "t", {"intruders.gap=0.01"}).intruders.gap, 0.01);
+  const RunConfig resolved = parse_run_config(base, "t");
+  const RunConfig again = parse_run_config(config_to_toml(resolved), "resolved", {"intruders.gap_over_d=5"});
+  EXPECT_DOUBLE_EQ(again.intruders.gap, 5 * 2e-3);
+  const RunConfig mono = parse_run_config("[particles]\ndiameter_min = 0.001\ndiameter_max = 0.002\n",
+                                          "t", {"particles.diameter=0.003"});
+  EXPECT_FALSE(mono.particles.polydisperse());
+  EXPECT_DOUBLE_EQ(mono.particles.diameter, 0.003);
+}
+
+TEST(Config, OverridesOfStringsAreText) {
+  EXPECT_EQ(parse_run_config("", "t", {"bed.cache_dir=true"}).bed.cache_dir, "true");
+  EXPECT_EQ(parse_run_config("", "t", {"bed.cache_dir=\"a b\""}).bed.cache_dir, "a b");
+  EXPECT_EQ(parse_run_config("", "t", {"bed.cache_dir="}).bed.cache_dir, "");
+  try {
+    parse_run_config("", "t", {"particles.diamter=1"});
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("particles.diamter = 1: unknown key"), std::string::npos) << e.what();
+  }
+}
+
+// Every key of the table: its default parses back, a value outside its rule is refused with a
+// message naming the key, and the resolved config lists it (unless written only when set).
+TEST(Config, EveryKeyOfTheTableIsReadAndWritten) {
+  const RunConfig defaults;
+  for (const KeyDef& k : config_keys()) {
+    SCOPED_TRACE(std::string(k.key));
+    EXPECT_EQ(find_config_key(k.key), &k);
+    EXPECT_FALSE(k.help.empty());
+    if (k.is_written(defaults)) {
+      EXPECT_TRUE(config_to_json(parse_run_config("", "t"))[std::string(k.section())].contains(
+          std::string(k.name())));
+    }
+    if (k.type == KeyType::kString || k.type == KeyType::kBoolean || k.type == KeyType::kChoice) continue;
+    const double bad = !std::isinf(k.allowed.lo) ? k.allowed.lo - 1.0 : k.allowed.hi + 1.0;
+    std::string text = k.type == KeyType::kInteger || k.type == KeyType::kIntegerPair
+                           ? std::to_string(static_cast<long long>(bad)) : fmt::format("{:.17g}", bad);
+    if (k.type == KeyType::kNumberPair || k.type == KeyType::kIntegerPair) text = "[" + text + ", " + text + "]";
+    if (k.type == KeyType::kNumberList) text = "[" + text + "]";
+    try {
+      parse_run_config("", "t", {std::string(k.key) + "=" + text});
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string(k.key) + " = "), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Config, RulesReadAsTheyCheck) {
+  EXPECT_EQ(find_config_key("particles.diameter")->rule(), "a number > 0");
+  EXPECT_EQ(find_config_key("particles.restitution")->rule(), "a number in (0, 1]");
+  EXPECT_EQ(find_config_key("bed.packing_fraction")->rule(), "0 or a number in [0.3, 0.66]");
+  EXPECT_EQ(find_config_key("run.threads")->rule(), "an integer in 0..1024");
+  EXPECT_EQ(find_config_key("bed.seed")->rule(), "an integer >= 0");
+  EXPECT_EQ(find_config_key("intruders.shape")->rule(), "\"square\" or \"cylinder\"");
+  EXPECT_EQ(find_config_key("bed.replicate")->rule(), "an array of two integers [x, y], each in 1..64");
+  EXPECT_EQ(find_config_key("nonsense.key"), nullptr);
+}
+
+// docs/config.md is generated from the table; regenerate it with
+// `cmake --build build --target config-doc` when this fails.
+TEST(Config, ReferenceDocIsCurrent) {
+  std::ifstream in(std::string(INTRUDE_SOURCE_DIR) + "/docs/config.md");
+  ASSERT_TRUE(in) << "docs/config.md is missing";
+  std::stringstream s;
+  s << in.rdbuf();
+  EXPECT_TRUE(s.str() == config_reference_markdown())
+      << "docs/config.md differs from the key table: run `cmake --build build --target config-doc`";
 }
 
 // Each bad input must fail with a message naming the key and the offending value.

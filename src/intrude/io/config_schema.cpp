@@ -505,8 +505,11 @@ std::string config_reference_markdown() {
   std::ostringstream out;
   out << "# Configuration of `intrude run`\n\n"
          "<!-- Generated from the key table in src/intrude/io/config_schema.cpp: do not edit.\n"
-         "     Regenerate with `cmake --build build --target config-doc`; the test config_doc\n"
-         "     fails when this file and the table differ. -->\n\n"
+         "     Regenerate with `cmake --build build --target config-doc`; the test\n"
+         "     Config.ReferenceDocIsCurrent fails when this file and the table differ. -->\n\n"
+         "Every key below is one entry of the table in `src/intrude/io/config_schema.cpp`\n"
+         "(its field and default are in `src/intrude/scene/specs.hpp`): a new key is declared\n"
+         "there, and the parser, the resolved config, the bed-cache key and this page follow.\n\n"
          "A config is a TOML file with the sections below. Every key is optional: the defaults\n"
          "reproduce Table I and Sec. II.A of Pravin et al. 2021. `--set key=value` overrides a\n"
          "key (the value is read as TOML, or as plain text for strings and choices; setting one\n"
@@ -540,12 +543,16 @@ std::string config_reference_markdown() {
       if (k.flags & kRedundant) flags += flags.empty() ? "redundant" : ", redundant";
       std::string help(k.help);
       if (k.alternatives[0].size()) {
-        help += "; instead of `" + std::string(k.alternatives[0]) + "`";
-        if (k.alternatives[1].size()) help += " and `" + std::string(k.alternatives[1]) + "`";
+        help += "; alternative: `" + std::string(k.alternatives[0]) + "`";
+        if (k.alternatives[1].size()) help += " with `" + std::string(k.alternatives[1]) + "`";
       }
+      std::string values = allowed_values(k);
+      if (values.empty()) values = "any";
+      const bool several = k.type == KeyType::kNumberPair || k.type == KeyType::kIntegerPair ||
+                           k.type == KeyType::kNumberList;
+      if (several) values = "each " + values;
       out << fmt::format("| `{}` | {} | {} | {} | {} | {} | {} |\n", k.name(), type_name(k.type),
-                         def, k.unit.empty() ? "-" : std::string(k.unit),
-                         allowed_values(k).empty() ? "any" : allowed_values(k), flags, help);
+                         def, k.unit.empty() ? "-" : std::string(k.unit), values, flags, help);
     }
   }
   out << "\n## Rules between keys\n\n"
