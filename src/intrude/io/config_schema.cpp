@@ -10,7 +10,6 @@
 #include <cstdint>
 #include <sstream>
 
-#include "intrude/core/version.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/io/toml_reader.hpp"
 #include "intrude/scene/bed.hpp"
