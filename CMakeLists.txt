@@ -60,7 +60,8 @@ intrude_module(scene SOURCES src/intrude/scene/bed.cpp src/intrude/scene/deposit
                DEPS intrude_sim)
 intrude_module(analysis SOURCES src/intrude/analysis/snapshot.cpp src/intrude/analysis/fields.cpp
                DEPS intrude_sim)
-intrude_module(io SOURCES src/intrude/io/config.cpp src/intrude/io/scene_file.cpp
+intrude_module(io SOURCES src/intrude/io/config.cpp src/intrude/io/config_schema.cpp
+               src/intrude/io/scene_file.cpp
                src/intrude/io/files.cpp src/intrude/io/progress.cpp
                src/intrude/io/toml_reader.cpp src/intrude/io/vtk.cpp
                DEPS intrude_scene intrude_analysis tomlplusplus::tomlplusplus fmt::fmt
@@ -72,6 +73,7 @@ intrude_module(sweep SOURCES src/intrude/sweep/sweep.cpp src/intrude/sweep/resul
                DEPS intrude_io)
 
 add_subdirectory(apps/intrude)
+add_subdirectory(tools)
 
 if(INTRUDE_BUILD_TESTS)
   enable_testing()

@@ -1,6 +1,8 @@
 // Sweep results: rows from summary.json, per-gap statistics over seeds, curves and tables.
 #include "intrude/sweep/results.hpp"
 
+#include "intrude/io/config.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -11,11 +13,7 @@ namespace intrude {
 using nlohmann::json;
 
 double gap_over_d_of(const json& resolved_config) {
-  const json& p = resolved_config.at("particles");
-  const double d = p.contains("diameter")
-                       ? p.at("diameter").get<double>()
-                       : 0.5 * (p.at("diameter_min").get<double>() + p.at("diameter_max").get<double>());
-  return resolved_config.at("intruders").at("gap").get<double>() / d;
+  return config_from_json(resolved_config).intruders.gap_over_d;
 }
 
 CaseResult case_result(const SweepCase& c, const json& summary) {

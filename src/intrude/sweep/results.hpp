@@ -30,8 +30,8 @@ struct CaseResult {
   double wall_time = 0.0;   // s
 };
 
-// s/d of a run from its resolved config (summary.json's "config"): the gap over the mean
-// diameter (the diameter, or the mean of a size range).
+// s/d of a run from its resolved config (summary.json's "config"): intruders.gap_over_d as
+// config_from_json resolves it (configs written without the key: the gap over the mean diameter).
 double gap_over_d_of(const nlohmann::json& resolved_config);
 
 // A case's row from its summary.json.
