@@ -19,8 +19,8 @@ nlohmann::json stage_times_json(const StageTimes& t);
 
 // The bed record of summary.json, the bed cache's <key>.json and the intrusion checkpoint.
 nlohmann::json bed_stats_json(const BedStats& s);
-// Reads what bed_stats_json wrote (stage times are not read back; patch fields default to 0 for
-// beds cached before replication existed).
+// Reads what bed_stats_json wrote (stage times are not read back; patch fields default to 0 in
+// bed records without replication, which do not carry them).
 BedStats bed_stats_from_json(const nlohmann::json& j);
 
 // force.csv: a header line, then one line per sample (%.9g).
