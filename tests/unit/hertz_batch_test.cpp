@@ -1,7 +1,10 @@
-// The SIMD batch kernel against the scalar hertz_history, bit for bit, on random contacts that
-// cover sticking, sliding (spring rescaled), sliding with a zero spring, e = 1 (no damping) and
-// mixed materials; a full batch and a batch whose size is not a multiple of the SIMD width; the
-// wall kernel likewise.
+// A guard of the SIMD lanes: the batch kernels run the force law of hertz_history.hpp lane by
+// lane, and each lane must give, bit for bit, what a scalar call of hertz_history gives for the
+// geometry World builds (the lanes' own geometry from the separation, radii and masses; the wall
+// lanes' from the normal and distance; the loads and stores; a vectorised clone that rounds as a
+// scalar call does). Random contacts cover sticking, sliding (spring rescaled), a zero spring,
+// e = 1 (no damping) and mixed materials; a full batch and batches whose size is not a multiple
+// of the SIMD width. The law itself is tested against Appendix A in physics/contact_law_test.
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -36,7 +39,7 @@ void expect_lane_bits(const double* x, const double* y, const double* z, std::si
   EXPECT_TRUE(same_bits(z[q], v.z)) << z[q] << " vs " << v.z;
 }
 
-// Which side of the Coulomb cap the scalar kernel's result is on.
+// Which side of the Coulomb cap the scalar call's result is on.
 void count_regime(const ContactForce& f, const Vec3& normal, double friction, int& sliding,
                   int& sticking) {
   const double ft_len = norm(f.force_i - f.normal_force * normal);
@@ -105,7 +108,7 @@ void fill(HertzBatch& b, const std::vector<Case>& cases, std::size_t first, std:
   }
 }
 
-// Runs `count` cases through both kernels and counts the regimes seen.
+// Runs `count` cases through the batch and through scalar calls; counts the regimes seen.
 void expect_bitwise_equal(std::size_t count, std::uint64_t seed, int& sliding, int& sticking) {
   const std::vector<Case> cases = random_cases(count, seed);
   HertzBatch batch;
