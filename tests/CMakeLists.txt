@@ -13,6 +13,7 @@ function(intrude_test name label)
 endfunction()
 
 intrude_test(hertz_collision_test physics physics/hertz_collision_test.cpp)
+intrude_test(contact_law_test physics physics/contact_law_test.cpp)
 intrude_test(shapes_test unit unit/shapes_test.cpp)
 intrude_test(neighbor_test unit unit/neighbor_test.cpp)
 intrude_test(periodic_test unit unit/periodic_test.cpp)
