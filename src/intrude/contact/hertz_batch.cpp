@@ -20,12 +20,25 @@ namespace intrude {
 
 namespace {
 
+// The law on lane q of either batch, for the geometry and kinematics its caller built: the pair
+// parameters and the spring from the lanes, the spring and the force on i back to them.
+template <class Batch>
+[[gnu::always_inline]] inline ContactForce law_on_lane(Batch& b, std::size_t q,
+                                                       const ContactGeometry& g,
+                                                       const ContactKinematics& k, double dt) {
+  const PairParams p{b.youngs[q], b.shear[q], b.beta[q], b.friction[q]};
+  Vec3 spring{b.sx[q], b.sy[q], b.sz[q]};
+  const ContactForce f = hertz_history(p, g, k, spring, dt);
+  b.sx[q] = spring.x, b.sy[q] = spring.y, b.sz[q] = spring.z;
+  b.fx[q] = f.force_i.x, b.fy[q] = f.force_i.y, b.fz[q] = f.force_i.z;
+  return f;
+}
+
 // One lane of each kernel: the contact's geometry from the batch, the law, the results back.
 // These are functions of their own, not the loop bodies, so that their structs are ordinary
 // locals the compiler splits into registers: a struct whose address is taken inside an
 // `omp simd` loop body becomes an array with one element per lane, which GCC 12 does not
 // vectorise.
-
 [[gnu::always_inline]] inline void pair_lane(HertzBatch& b, std::size_t q, double dt) {
   // Geometry of a grain pair (docs/physics.md Sec. 2.1; Eqs. A10, A11).
   const Vec3 d{b.dx[q], b.dy[q], b.dz[q]};
@@ -42,11 +55,7 @@ namespace {
   const ContactKinematics k{{b.rvx[q], b.rvy[q], b.rvz[q]},
                             {b.wix[q], b.wiy[q], b.wiz[q]},
                             {b.wjx[q], b.wjy[q], b.wjz[q]}};
-  const PairParams p{b.youngs[q], b.shear[q], b.beta[q], b.friction[q]};
-  Vec3 spring{b.sx[q], b.sy[q], b.sz[q]};
-  const ContactForce f = hertz_history(p, g, k, spring, dt);
-  b.sx[q] = spring.x, b.sy[q] = spring.y, b.sz[q] = spring.z;
-  b.fx[q] = f.force_i.x, b.fy[q] = f.force_i.y, b.fz[q] = f.force_i.z;
+  const ContactForce f = law_on_lane(b, q, g, k, dt);
   b.tix[q] = f.torque_i.x, b.tiy[q] = f.torque_i.y, b.tiz[q] = f.torque_i.z;
   b.tjx[q] = f.torque_j.x, b.tjy[q] = f.torque_j.y, b.tjz[q] = f.torque_j.z;
 }
@@ -63,11 +72,7 @@ namespace {
   g.lever_i = ri - 0.5 * g.overlap;
   g.lever_j = 0.0;
   const ContactKinematics k{{b.rvx[q], b.rvy[q], b.rvz[q]}, {b.wx[q], b.wy[q], b.wz[q]}, {}};
-  const PairParams p{b.youngs[q], b.shear[q], b.beta[q], b.friction[q]};
-  Vec3 spring{b.sx[q], b.sy[q], b.sz[q]};
-  const ContactForce f = hertz_history(p, g, k, spring, dt);
-  b.sx[q] = spring.x, b.sy[q] = spring.y, b.sz[q] = spring.z;
-  b.fx[q] = f.force_i.x, b.fy[q] = f.force_i.y, b.fz[q] = f.force_i.z;
+  const ContactForce f = law_on_lane(b, q, g, k, dt);
   b.tx[q] = f.torque_i.x, b.ty[q] = f.torque_i.y, b.tz[q] = f.torque_i.z;
 }
 

@@ -1,7 +1,7 @@
-// The hertz_history kernel over a batch of contacts held as a structure of arrays, so that the
-// compiler can run it in SIMD lanes (the Coulomb cap becomes a per-lane select). Every lane does
-// exactly the operations of hertz_history in the same order, so the results are bit-identical to
-// the scalar kernel (tested); the caller gathers the inputs and scatters the outputs.
+// The force law of hertz_history.hpp over a batch of contacts held as a structure of arrays, so
+// that the compiler can run it in SIMD lanes. Each lane builds its contact's geometry and calls
+// hertz_history, so the results are bit-identical to scalar calls (tested); the caller gathers
+// the inputs and scatters the outputs.
 #pragma once
 
 #include <cstddef>
