@@ -87,7 +87,8 @@ TEST(ContactLaw, ElasticContactIsUndamped) {
   EXPECT_EQ(f.normal_force, c.kn * g.overlap);  // beta = 0: no velocity dependence
   // Sticking without damping: F_t = -k_t xi with xi = vt dt.
   expect_vec_near(spring, dt * vt, 1e-13 * dt * norm(vt));
-  expect_vec_near(f.force_i - f.normal_force * g.normal, -c.kt * spring, 1e-12 * c.kt * norm(spring));
+  expect_vec_near(f.force_i - f.normal_force * g.normal, -c.kt * spring,
+                  1e-12 * c.kt * norm(spring));
 }
 
 TEST(ContactLaw, StickingSpringAccumulatesIsProjectedAndDamped) {
@@ -104,7 +105,8 @@ TEST(ContactLaw, StickingSpringAccumulatesIsProjectedAndDamped) {
 
   // Contact-point velocity (the levers enter with omega), accumulation, projection.
   const Vec3 vt = k.relative_velocity - dot(k.relative_velocity, n) * n;
-  const Vec3 vtr = vt - cross(g.lever_i * k.angular_velocity_i + g.lever_j * k.angular_velocity_j, n);
+  const Vec3 wr = g.lever_i * k.angular_velocity_i + g.lever_j * k.angular_velocity_j;
+  const Vec3 vtr = vt - cross(wr, n);
   Vec3 xi = old_spring + dt * vtr;
   xi = xi - dot(xi, n) * n;
   ASSERT_LT(c.kt * norm(xi), p.friction * std::fabs(f.normal_force));  // the sticking regime
@@ -178,7 +180,8 @@ TEST(ContactLaw, FrictionlessContactDropsTheSpring) {
   const PairParams p = make_pair_params(kGrain, kGrain, 0.2, 0.0);
   const ContactGeometry g = pair_geometry();
   Vec3 spring = tangent(g.normal, {1, 0, 0}, 1e-6);
-  const ContactForce f = hertz_history(p, g, {tangent(g.normal, {0, 1, 0}, 0.3), {}, {}}, spring, 5e-6);
+  const ContactKinematics k{tangent(g.normal, {0, 1, 0}, 0.3), {}, {}};
+  const ContactForce f = hertz_history(p, g, k, spring, 5e-6);
   expect_vec_near(f.force_i - f.normal_force * g.normal, {}, 1e-18);
   expect_vec_near(f.torque_i, {}, 0.0);
   expect_vec_near(spring, {}, 0.0);
