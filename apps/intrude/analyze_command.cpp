@@ -28,7 +28,8 @@ struct RunInfo {
 
 RunInfo run_info(const fs::path& run) {
   std::ifstream in(run / "summary.json");
-  if (!in) throw std::runtime_error("no summary.json in '" + run.string() + "': not a finished run");
+  if (!in)
+    throw std::runtime_error("no summary.json in '" + run.string() + "': not a finished run");
   const json s = json::parse(in);
   const json& c = s.at("config");
   RunInfo r;
@@ -44,7 +45,8 @@ RunInfo run_info(const fs::path& run) {
 void analyze_run(const fs::path& run, bool quiet) {
   const RunInfo info = run_info(run);
   const fs::path snaps = run / "snapshots", out = run / "analysis";
-  if (!fs::exists(snaps)) throw std::runtime_error("no snapshots in '" + run.string() + "' (output.snapshots = false?)");
+  if (!fs::exists(snaps))
+    throw std::runtime_error("no snapshots in '" + run.string() + "' (output.snapshots = false?)");
   std::vector<Snapshot> all;
   for (const auto& e : fs::directory_iterator(snaps))
     if (e.path().extension() == ".snap") all.push_back(read_snapshot(e.path().string()));
@@ -58,12 +60,14 @@ void analyze_run(const fs::path& run, bool quiet) {
   const Snapshot* at4 = nullptr;
   for (const Snapshot& s : all) {
     const ForceStatistics st = normal_force_statistics(s);
-    counts += fmt::format("{},{:.6g},{},{:.6g},{}\n", s.label, s.depth, st.contacts, st.mean, st.very_strong);
+    counts += fmt::format("{},{:.6g},{},{:.6g},{}\n", s.label, s.depth, st.contacts, st.mean,
+                          st.very_strong);
     for (std::size_t b = 0; b < st.bin_center.size(); ++b)
       pdf += fmt::format("{},{:.6g},{:.6g}\n", s.label, st.bin_center[b], st.density[b]);
     if (s.rods.size() != 2) continue;  // the bed at rest has no rods
     const double bottom = s.rods[0].center.z - 0.5 * s.rods[0].width;
-    ProfileRegion region{s.rods[0].center.x, 0.5 * (s.rods[0].center.y + s.rods[1].center.y), bottom, d};
+    ProfileRegion region{s.rods[0].center.x, 0.5 * (s.rods[0].center.y + s.rods[1].center.y),
+                         bottom, d};
     for (const ProfileBin& b : velocity_profile(s, region, info.speed))
       if (b.count > 0)
         profiles += fmt::format("{},{:.6g},{:.6g},{:.6g},{:.6g},{}\n", s.label, s.depth, b.y_over_d,
@@ -81,20 +85,24 @@ void analyze_run(const fs::path& run, bool quiet) {
     const Snapshot& s = *at4;
     const double h = 0.5 * d, w = 0.5 * d;
     const double xc = s.rods[0].center.x, yc = 0.5 * (s.rods[0].center.y + s.rods[1].center.y);
-    const double half_y = 0.5 * std::fabs(s.rods[1].center.y - s.rods[0].center.y) + s.rods[0].width + 12 * d;
+    const double half_y =
+        0.5 * std::fabs(s.rods[1].center.y - s.rods[0].center.y) + s.rods[0].width + 12 * d;
     const double bottom = s.rods[0].center.z - 0.5 * s.rods[0].width;
     double ztop = bottom;
-    for (std::size_t i = 0; i < s.position.size(); ++i) ztop = std::max(ztop, s.position[i].z + s.radius[i]);
+    for (std::size_t i = 0; i < s.position.size(); ++i)
+      ztop = std::max(ztop, s.position[i].z + s.radius[i]);
     const Vec3 origin{xc - 0.5 * info.length, yc - half_y, std::max(0.0, bottom - 12 * d)};
     const int nx = static_cast<int>(info.length / h) + 1, ny = static_cast<int>(2 * half_y / h) + 1,
               nz = static_cast<int>((ztop - origin.z) / h) + 1;
     std::vector<double> mass(s.position.size());
     const double rho = 1.0;  // mass-weighted: a common density cancels in velocity = p / rho
-    for (std::size_t i = 0; i < mass.size(); ++i) mass[i] = rho * s.radius[i] * s.radius[i] * s.radius[i];
+    for (std::size_t i = 0; i < mass.size(); ++i)
+      mass[i] = rho * s.radius[i] * s.radius[i] * s.radius[i];
     const double mean_mass = rho * std::pow(0.5 * d, 3);
     // Nodes with less than 10 % of the bulk mass density are treated as empty.
     const double bulk_density = 0.6 * mean_mass / (3.14159265358979 / 6.0 * d * d * d) * 1.0;
-    const GridField f = coarse_grain(s.position, s.velocity, mass, origin, h, nx, ny, nz, w, 0.1 * bulk_density);
+    const GridField f =
+        coarse_grain(s.position, s.velocity, mass, origin, h, nx, ny, nz, w, 0.1 * bulk_density);
     const std::vector<double> eps = strain_rate_magnitude(f);
     // With the strain rate, the coarse-grained velocity (same nodes, same average along x): the
     // stagnation zones are where the grains move down with the rods (V_z / U0 near -1).
@@ -113,8 +121,8 @@ void analyze_run(const fs::path& run, bool quiet) {
         }
         const double y = origin.y + j * h - yc, z = origin.z + k * h - bottom;
         const double inv = n ? 1.0 / n : 0.0, u0 = info.speed;
-        map += fmt::format("{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", s.label, y / d, z / d, sum * inv,
-                           vy * inv / u0, vz * inv / u0);
+        map += fmt::format("{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", s.label, y / d, z / d,
+                           sum * inv, vy * inv / u0, vz * inv / u0);
       }
     write_text_atomically(out / "strain_rate.csv", map);
 
@@ -126,13 +134,16 @@ void analyze_run(const fs::path& run, bool quiet) {
       if (c.b < 0 || c.normal_force <= st.mean) continue;
       const Vec3& a = s.position[c.a];
       const Vec3& b = s.position[static_cast<std::size_t>(c.b)];
-      if (std::fabs(a.x - xc) > 0.5 * info.length || std::fabs(b.x - xc) > 0.5 * info.length) continue;
+      if (std::fabs(a.x - xc) > 0.5 * info.length || std::fabs(b.x - xc) > 0.5 * info.length)
+        continue;
       chains += fmt::format("{},{:.5g},{:.5g},{:.5g},{:.5g},{:.5g}\n", s.label, (a.y - yc) / d,
-                            (a.z - bottom) / d, (b.y - yc) / d, (b.z - bottom) / d, c.normal_force / st.mean);
+                            (a.z - bottom) / d, (b.y - yc) / d, (b.z - bottom) / d,
+                            c.normal_force / st.mean);
     }
     write_text_atomically(out / "force_chains.csv", chains);
   }
-  if (!quiet) fmt::print("analysed {} ({} snapshots) -> {}\n", run.string(), all.size(), out.string());
+  if (!quiet)
+    fmt::print("analysed {} ({} snapshots) -> {}\n", run.string(), all.size(), out.string());
 }
 
 }  // namespace
@@ -153,7 +164,8 @@ int analyze_command(const AnalyzeOptions& o) {
     fmt::print("analysed {} cases of {}\n", n, dir.string());
     return 0;
   }
-  throw std::runtime_error("'" + dir.string() + "' is neither a run directory nor a sweep directory");
+  throw std::runtime_error("'" + dir.string() +
+                           "' is neither a run directory nor a sweep directory");
 }
 
 }  // namespace intrude::app

@@ -22,9 +22,7 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int sig) { g_stop = sig; }
 
-
-pid_t launch(const std::string& exe, const std::string& base,
-             const CaseState& c, int threads) {
+pid_t launch(const std::string& exe, const std::string& base, const CaseState& c, int threads) {
   std::vector<std::string> args{exe, "run", base};
   for (const auto& o : c.spec.overrides) {
     args.push_back("--set");
@@ -51,7 +49,6 @@ pid_t launch(const std::string& exe, const std::string& base,
   }
   return pid;
 }
-
 
 // Starts what can start, up to `slots` running: a case whose bed is cached, or whose bed
 // nobody is preparing yet (one bed is never prepared by two cases at once).
@@ -96,7 +93,8 @@ bool reap(std::vector<CaseState*>& todo, pid_t pid, int status) {
     }
     if (!g_stop) {
       c->failed = true;
-      fmt::print(stderr, "sweep: case {} failed (see {})\n", c->spec.name, (c->dir / "log.txt").string());
+      fmt::print(stderr, "sweep: case {} failed (see {})\n", c->spec.name,
+                 (c->dir / "log.txt").string());
     }
   }
   return false;
@@ -116,8 +114,8 @@ class PoolReport {
     const std::size_t mine = todo.size();
     const double elapsed = std::chrono::duration<double>(now - t0_).count();
     const double eta = finished_now_ ? elapsed / finished_now_ * (mine - done) : 0.0;
-    fmt::print(stderr, "sweep: {}/{} done here ({} cases in all), {} running, ETA {:.0f} s\n",
-               done, mine, total_, count_running(todo), eta);
+    fmt::print(stderr, "sweep: {}/{} done here ({} cases in all), {} running, ETA {:.0f} s\n", done,
+               mine, total_, count_running(todo), eta);
   }
 
  private:

@@ -26,7 +26,8 @@ struct SweepOptions {
   bool quiet = false;
   bool dry_run = false;
   bool collect_only = false;
-  std::vector<std::string> reuse;  // other sweep directories whose identical finished cases are copied
+  std::vector<std::string>
+      reuse;  // other sweep directories whose identical finished cases are copied
 };
 int sweep_command(const SweepOptions& o);
 

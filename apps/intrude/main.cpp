@@ -1,7 +1,6 @@
 // intrude: granular intrusion DEM. `intrude run CONFIG.toml` prepares (or reuses) a settled bed
 // and pushes two rods into it; `intrude simulate SCENE.toml` runs a general verification scene.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <exception>
 
@@ -15,7 +14,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   intrude::app::RunOptions run;
-  auto* run_cmd = app.add_subcommand("run", "prepare or reuse a settled bed and push two rods into it");
+  auto* run_cmd =
+      app.add_subcommand("run", "prepare or reuse a settled bed and push two rods into it");
   run_cmd->add_option("config", run.config, "TOML config (see examples/)")->required();
   run_cmd->add_option("--set", run.overrides, "override a config key: --set intruders.gap_over_d=3")
       ->take_all();
@@ -28,19 +28,24 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("--out", sim.out, "output directory (default: runs/<scene name>)");
 
   intrude::app::SweepOptions sweep;
-  auto* sweep_cmd = app.add_subcommand("sweep", "run every case of a sweep (resumable), collect W(s/d)");
+  auto* sweep_cmd =
+      app.add_subcommand("sweep", "run every case of a sweep (resumable), collect W(s/d)");
   sweep_cmd->add_option("sweep", sweep.sweep, "sweep TOML (see examples/paper/)")->required();
   sweep_cmd->add_option("--out", sweep.out, "output directory (default: runs/<sweep name>)");
   sweep_cmd->add_flag("--quiet", sweep.quiet, "no progress lines on stderr");
-  sweep_cmd->add_flag("--dry-run", sweep.dry_run, "validate the sweep and list its cases, run nothing");
+  sweep_cmd->add_flag("--dry-run", sweep.dry_run,
+                      "validate the sweep and list its cases, run nothing");
   sweep_cmd->add_flag("--collect", sweep.collect_only,
                       "run nothing: write sweep.csv/sweep.json from the cases finished so far");
-  sweep_cmd->add_option("--reuse", sweep.reuse,
-                        "another sweep directory: its finished cases with an identical config are copied, not rerun")
+  sweep_cmd
+      ->add_option("--reuse", sweep.reuse,
+                   "another sweep directory: its finished cases with an identical config are "
+                   "copied, not rerun")
       ->check(CLI::ExistingDirectory);
 
   intrude::app::AnalyzeOptions analyze;
-  auto* analyze_cmd = app.add_subcommand("analyze", "velocity profiles, strain rate, force statistics of a run or sweep");
+  auto* analyze_cmd = app.add_subcommand(
+      "analyze", "velocity profiles, strain rate, force statistics of a run or sweep");
   analyze_cmd->add_option("dir", analyze.dir, "run directory or sweep directory")->required();
   analyze_cmd->add_flag("--quiet", analyze.quiet, "print nothing");
 

@@ -29,7 +29,8 @@ namespace {
 // Writes a checkpoint at most every run.checkpoint_interval seconds of wall time.
 class Throttle {
  public:
-  explicit Throttle(double interval) : interval_(interval), last_(std::chrono::steady_clock::now()) {}
+  explicit Throttle(double interval)
+      : interval_(interval), last_(std::chrono::steady_clock::now()) {}
   bool due() {
     if (interval_ <= 0.0) return false;
     const auto now = std::chrono::steady_clock::now();
@@ -63,8 +64,8 @@ BedStats prepare_resumable(const RunConfig& cfg, World& world, const fs::path& p
                            ProgressPrinter& progress) {
   const std::string fp = run_fingerprint(cfg);
   BedResume resume;
-  const bool resumed =
-      try_resume(partial, [&](std::istream& in) { return read_bed_checkpoint(in, fp, world, resume); });
+  const bool resumed = try_resume(
+      partial, [&](std::istream& in) { return read_bed_checkpoint(in, fp, world, resume); });
   if (resumed)
     fmt::print(stderr, "intrude: resuming the bed preparation from {} (t = {:.4f} s)\n",
                partial.string(), world.time());
@@ -75,7 +76,8 @@ BedStats prepare_resumable(const RunConfig& cfg, World& world, const fs::path& p
       world, cfg, [&](const Progress& p) { progress(p); },
       [&](const World& w, const BedResume& r) {
         if (!throttle.due()) return;
-        write_atomically(partial, [&](std::ostream& o) { write_bed_checkpoint(o, fp, w, r); }, true);
+        write_atomically(
+            partial, [&](std::ostream& o) { write_bed_checkpoint(o, fp, w, r); }, true);
       },
       resumed ? &resume : nullptr);
   progress.finish();
@@ -112,7 +114,8 @@ bool settled_bed(const RunConfig& cfg, World& world, BedStats& stats, ProgressPr
 }
 
 fs::path output_directory(const RunOptions& o) {
-  const fs::path out = o.out.empty() ? fs::path("runs") / fs::path(o.config).stem() : fs::path(o.out);
+  const fs::path out =
+      o.out.empty() ? fs::path("runs") / fs::path(o.config).stem() : fs::path(o.out);
   // Fail now, not after hours of bed preparation, if the output directory cannot be made.
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -123,7 +126,8 @@ fs::path output_directory(const RunOptions& o) {
 }
 
 void warn_about_packing(const RunConfig& cfg, const BedStats& bed) {
-  if (cfg.bed.packing_fraction > 0.0 && std::fabs(bed.packing_fraction - cfg.bed.packing_fraction) > 0.01)
+  if (cfg.bed.packing_fraction > 0.0 &&
+      std::fabs(bed.packing_fraction - cfg.bed.packing_fraction) > 0.01)
     fmt::print(stderr,
                "intrude: warning: packing fraction {:.4f} differs from bed.packing_fraction = {} "
                "by more than 0.01; adjust bed.densify_friction (now {}; lower gives denser beds)\n",
@@ -184,14 +188,16 @@ int run_command(const RunOptions& o) {
       world, cfg, rods, bed.stats.surface_height, [&](const Progress& p) { progress(p); },
       [&](const World& w, const IntrusionState& st, const std::vector<ForceSample>& samples) {
         if (!throttle.due()) return;
-        write_atomically(intrusion_ckpt, [&](std::ostream& os) {
-          write_intrusion_checkpoint(os, fp, w, st, samples, bed);
-        }, true);
+        write_atomically(
+            intrusion_ckpt,
+            [&](std::ostream& os) { write_intrusion_checkpoint(os, fp, w, st, samples, bed); },
+            true);
       },
       100, resumed ? &resume : nullptr,
       [&](const World& w, double depth) {
         if (cfg.output.snapshots)
-          save_snapshot(snapshot_dir, w, cfg, &rods, depth, fmt::format("z{:.2f}cm", depth * 100.0));
+          save_snapshot(snapshot_dir, w, cfg, &rods, depth,
+                        fmt::format("z{:.2f}cm", depth * 100.0));
       });
   progress.finish();
   if (cfg.output.snapshots) write_snapshot_series(snapshot_dir);

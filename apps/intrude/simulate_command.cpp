@@ -1,6 +1,7 @@
 // `intrude simulate SCENE.toml [--out DIR]`: writes DIR/trajectory.csv atomically.
-#include <filesystem>
 #include <fmt/format.h>
+
+#include <filesystem>
 
 #include "commands.hpp"
 #include "intrude/io/files.hpp"

@@ -82,7 +82,8 @@ bool reuse_case(CaseState& c, const std::vector<std::string>& others, bool quiet
 
 // Every case of the sweep with its directory, bed and resolved config; finished cases (or
 // cases copied from --reuse directories) are marked done.
-std::vector<CaseState> plan_cases(const SweepSpec& spec, const fs::path& out, const SweepOptions& o) {
+std::vector<CaseState> plan_cases(const SweepSpec& spec, const fs::path& out,
+                                  const SweepOptions& o) {
   std::ifstream base_in(spec.base);
   std::stringstream base_text;
   base_text << base_in.rdbuf();
@@ -185,15 +186,16 @@ std::optional<int> finish_ranks(const Ranks& r, std::vector<CaseState>& cases, b
 
 // sweep.csv and sweep.json from the finished cases, and a line per curve on stdout. Returns
 // the number of failed cases.
-std::size_t collect(const SweepOptions& o, const SweepSpec& spec, const std::vector<CaseState>& cases,
-                    const fs::path& out) {
+std::size_t collect(const SweepOptions& o, const SweepSpec& spec,
+                    const std::vector<CaseState>& cases, const fs::path& out) {
   std::vector<CaseResult> rows;
   for (const auto& c : cases)
     if (c.done) rows.push_back(case_result(c.spec, read_json(c.dir / "summary.json")));
   const std::map<std::string, CurveResult> curves = analyze_curves(rows);
   write_text_atomically(out / "sweep.csv", sweep_csv(spec.keys, rows, curves));
-  const json sj = {{"sweep", o.sweep}, {"base", spec.base}, {"mode", spec.zip ? "zip" : "product"},
-                   {"cases", cases.size()}, {"finished", rows.size()}, {"curves", curves_json(curves)}};
+  const json sj = {
+      {"sweep", o.sweep},      {"base", spec.base},       {"mode", spec.zip ? "zip" : "product"},
+      {"cases", cases.size()}, {"finished", rows.size()}, {"curves", curves_json(curves)}};
   write_text_atomically(out / "sweep.json", sj.dump(2) + "\n");
   std::size_t failed = 0;
   for (const auto& c : cases) failed += c.failed;
@@ -201,7 +203,8 @@ std::size_t collect(const SweepOptions& o, const SweepSpec& spec, const std::vec
     const CurveSummary& cs = curve.summary;
     fmt::print("{}: W* = {:.4g} J at s/d = {} +- {:.2g}; plateau (s/d > {}) {}; peak/plateau {}\n",
                name.empty() ? "curve" : name, cs.w_star, cs.peak_gap_over_d, cs.peak_uncertainty,
-               kPlateauFromGapOverD, cs.plateau_points ? fmt::format("{:.4g} J", cs.plateau) : "n/a",
+               kPlateauFromGapOverD,
+               cs.plateau_points ? fmt::format("{:.4g} J", cs.plateau) : "n/a",
                cs.plateau_points ? fmt::format("{:.3f}", cs.peak_over_plateau) : "n/a");
   }
   fmt::print("results in {} ({} cases{})\n", out.string(), rows.size(),
@@ -217,7 +220,8 @@ int sweep_command(const SweepOptions& o) {
     for (const SweepCase& c : expand_sweep(spec)) fmt::print("{}\n", c.name);
     return 0;
   }
-  const fs::path out = o.out.empty() ? fs::path("runs") / fs::path(o.sweep).stem() : fs::path(o.out);
+  const fs::path out =
+      o.out.empty() ? fs::path("runs") / fs::path(o.sweep).stem() : fs::path(o.out);
   fs::create_directories(out / "cases");
   const int budget = spec.threads > 0 ? spec.threads : omp_get_num_procs();
   Pool pool;
@@ -227,7 +231,8 @@ int sweep_command(const SweepOptions& o) {
   pool.quiet = o.quiet;
 
   std::vector<CaseState> cases = plan_cases(spec, out, o);
-  const auto done = std::count_if(cases.begin(), cases.end(), [](const CaseState& c) { return c.done; });
+  const auto done =
+      std::count_if(cases.begin(), cases.end(), [](const CaseState& c) { return c.done; });
   fmt::print(stderr, "sweep: {} cases ({} already done), {} at a time with {} thread(s) each\n",
              cases.size(), done, pool.slots, pool.per_case);
 

@@ -43,10 +43,10 @@ World& bed(std::int64_t n) {
   static std::map<std::int64_t, World> cache;
   auto it = cache.find(n);
   if (it != cache.end()) return it->second;
-  const RunConfig cfg = parse_run_config("", "bench",
-                                         {"particles.diameter=0.006", "container.size=[0.12, 0.10]",
-                                          "container.fill_height=0.08", "intruders.depth=0.05", "bed.cache=false",
-                                          "bed.particle_count=" + std::to_string(n)});
+  const RunConfig cfg = parse_run_config(
+      "", "bench",
+      {"particles.diameter=0.006", "container.size=[0.12, 0.10]", "container.fill_height=0.08",
+       "intruders.depth=0.05", "bed.cache=false", "bed.particle_count=" + std::to_string(n)});
   World w = make_container(cfg);
   insert_particles(w, cfg, static_cast<std::uint64_t>(n));
   w.setup();

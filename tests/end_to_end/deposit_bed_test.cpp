@@ -3,10 +3,9 @@
 // test of prepare_bed: the pour takes ~50 000 steps, so it is not run again under the sanitizers.)
 #include <gtest/gtest.h>
 
+#include "../support/deposit_box.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/scene/bed.hpp"
-
-#include "../support/deposit_box.hpp"
 
 namespace intrude {
 namespace {
@@ -17,7 +16,8 @@ using testing::deposit_box;
 // in fewer steps, to a bed of the same packing fraction.
 TEST(Deposit, PreparedBedSettlesLikeAPour) {
   const RunConfig deposit = deposit_box(14, 8);
-  const RunConfig pour = deposit_box(14, 8, {"bed.method=pour", "bed.compact_packing_fraction=0.55"});
+  const RunConfig pour =
+      deposit_box(14, 8, {"bed.method=pour", "bed.compact_packing_fraction=0.55"});
   World a = make_container(deposit), b = make_container(pour);
   const BedStats da = prepare_bed(a, deposit, {});
   const BedStats db = prepare_bed(b, pour, {});

@@ -31,7 +31,9 @@ Rows read_force(const fs::path& p) {
   std::ifstream in(p);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "time_s,depth_m,fz_total_N,fx_rod0_N,fy_rod0_N,fz_rod0_N,fx_rod1_N,fy_rod1_N,fz_rod1_N");
+  EXPECT_EQ(
+      line,
+      "time_s,depth_m,fz_total_N,fx_rod0_N,fy_rod0_N,fz_rod0_N,fx_rod1_N,fy_rod1_N,fz_rod1_N");
   Rows r;
   while (std::getline(in, line)) {
     std::stringstream s(line);
@@ -94,8 +96,11 @@ TEST_F(EndToEnd, ForceGrowsWithDepthAndBedIsReused) {
 
 TEST_F(EndToEnd, BadInputFailsCleanly) {
   const fs::path out = dir_ / "bad";
-  EXPECT_EQ(run("run " + config_.string() + kTiny + " --set particles.restitution=0 --out " + out.string()), 2);
-  EXPECT_EQ(run("run " + config_.string() + kTiny + " --set bed.nonsense=1 --out " + out.string()), 2);
+  EXPECT_EQ(run("run " + config_.string() + kTiny + " --set particles.restitution=0 --out " +
+                out.string()),
+            2);
+  EXPECT_EQ(run("run " + config_.string() + kTiny + " --set bed.nonsense=1 --out " + out.string()),
+            2);
   EXPECT_EQ(run("run " + (dir_ / "missing.toml").string() + " --out " + out.string()), 2);
   EXPECT_FALSE(fs::exists(out));
 }

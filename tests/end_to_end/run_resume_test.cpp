@@ -84,7 +84,8 @@ TEST(RunResume, KilledTwiceEqualsUninterrupted) {
 
   const auto args = args_for(dir / "tiny.toml", dir / "split");
   ASSERT_TRUE(kill_when(args, dir / "split" / "bed.partial")) << "not killed during the bed";
-  ASSERT_TRUE(kill_when(args, dir / "split" / "intrusion.checkpoint")) << "not killed during the intrusion";
+  ASSERT_TRUE(kill_when(args, dir / "split" / "intrusion.checkpoint"))
+      << "not killed during the intrusion";
   EXPECT_FALSE(fs::exists(dir / "split" / "summary.json"));
   ASSERT_EQ(wait_exit(spawn(args)), 0);
 

@@ -37,7 +37,8 @@ int run_sweep(const fs::path& sweep, const fs::path& out) {
 }
 
 TEST(Sweep, ResumeAfterKillEqualsUninterrupted) {
-  const fs::path dir = fs::temp_directory_path() / ("intrude_sweep_e2e_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("intrude_sweep_e2e_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "tiny.toml")
@@ -67,7 +68,7 @@ TEST(Sweep, ResumeAfterKillEqualsUninterrupted) {
   int status = 0;
   waitpid(pid, &status, 0);
   ASSERT_TRUE(first_done);
-  EXPECT_FALSE(fs::exists(dir / "b" / "sweep.csv"));  // killed before the end
+  EXPECT_FALSE(fs::exists(dir / "b" / "sweep.csv"));            // killed before the end
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // children die with the parent
 
   ASSERT_EQ(run_sweep(dir / "b.toml", dir / "b"), 0);
@@ -75,7 +76,8 @@ TEST(Sweep, ResumeAfterKillEqualsUninterrupted) {
             read_csv_without_timing(dir / "b" / "sweep.csv"));
   // One bed per distinct set of bed parameters, prepared once.
   int beds = 0;
-  for (const auto& e : fs::directory_iterator(dir / "beds_b")) beds += e.path().extension() == ".bed";
+  for (const auto& e : fs::directory_iterator(dir / "beds_b"))
+    beds += e.path().extension() == ".bed";
   EXPECT_EQ(beds, 1);
   fs::remove_all(dir);
 }
@@ -91,25 +93,28 @@ std::string slurp(const fs::path& p) {
 // same summary.json, bytes and all), the others run; a case differing in one simulated key is
 // not reused.
 TEST(Sweep, ReuseCopiesIdenticalCasesOnly) {
-  const fs::path dir = fs::temp_directory_path() / ("intrude_sweep_reuse_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("intrude_sweep_reuse_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string tiny =
       "[particles]\ndiameter = 0.006\n[container]\nsize = [0.06, 0.05]\nfill_height = 0.045\n"
       "[intruders]\ndepth = 0.02\n[run]\noutput_every = 20\n";
   std::ofstream(dir / "tiny.toml") << tiny;
-  std::ofstream(dir / "a.toml") << "base = \"tiny.toml\"\nthreads = 1\n[vary]\n"
-                                << "\"intruders.gap_over_d\" = [0, 2]\n[set]\n\"bed.cache_dir\" = \""
-                                << (dir / "beds_a").string() << "\"\n";
+  std::ofstream(dir / "a.toml")
+      << "base = \"tiny.toml\"\nthreads = 1\n[vary]\n"
+      << "\"intruders.gap_over_d\" = [0, 2]\n[set]\n\"bed.cache_dir\" = \""
+      << (dir / "beds_a").string() << "\"\n";
   // c shares gap 2 with a (another bed cache directory, which does not change the simulation),
   // and gap 2 at another speed, which does.
-  std::ofstream(dir / "c.toml") << "base = \"tiny.toml\"\nthreads = 1\nmode = \"zip\"\n[vary]\n"
-                                << "\"intruders.gap_over_d\" = [2, 2]\n\"intruders.speed\" = [1.0, 0.9]\n"
-                                << "[set]\n\"bed.cache_dir\" = \"" << (dir / "beds_c").string() << "\"\n";
+  std::ofstream(dir / "c.toml")
+      << "base = \"tiny.toml\"\nthreads = 1\nmode = \"zip\"\n[vary]\n"
+      << "\"intruders.gap_over_d\" = [2, 2]\n\"intruders.speed\" = [1.0, 0.9]\n"
+      << "[set]\n\"bed.cache_dir\" = \"" << (dir / "beds_c").string() << "\"\n";
   ASSERT_EQ(run_sweep(dir / "a.toml", dir / "a"), 0);
-  const std::string cmd = std::string(INTRUDE_BINARY) + " sweep " + (dir / "c.toml").string() + " --out " +
-                          (dir / "c").string() + " --reuse " + (dir / "a").string() + " > " +
-                          (dir / "c.log").string() + " 2>&1";
+  const std::string cmd = std::string(INTRUDE_BINARY) + " sweep " + (dir / "c.toml").string() +
+                          " --out " + (dir / "c").string() + " --reuse " + (dir / "a").string() +
+                          " > " + (dir / "c.log").string() + " 2>&1";
   ASSERT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 0) << slurp(dir / "c.log");
   int reused = 0, ran = 0;
   for (const auto& e : fs::directory_iterator(dir / "c" / "cases")) {
@@ -130,7 +135,8 @@ TEST(Sweep, ReuseCopiesIdenticalCasesOnly) {
 // equal the single-process sweep.
 TEST(Sweep, TwoMpiRanksEqualOneProcess) {
   if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "no mpirun";
-  const fs::path dir = fs::temp_directory_path() / ("intrude_sweep_mpi_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("intrude_sweep_mpi_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "tiny.toml")
@@ -139,13 +145,15 @@ TEST(Sweep, TwoMpiRanksEqualOneProcess) {
   for (const char* which : {"one", "two"})
     std::ofstream(dir / (std::string(which) + ".toml"))
         << "base = \"tiny.toml\"\nthreads = 1\n[vary]\n\"intruders.gap_over_d\" = [0, 2]\n"
-        << "\"bed.seed\" = [1, 2]\n[set]\n\"bed.cache_dir\" = \"" << (dir / which).string() << "-beds\"\n";
+        << "\"bed.seed\" = [1, 2]\n[set]\n\"bed.cache_dir\" = \"" << (dir / which).string()
+        << "-beds\"\n";
   const std::string one = std::string(INTRUDE_BINARY) + " sweep " + (dir / "one.toml").string() +
                           " --out " + (dir / "one").string() + " --quiet > /dev/null 2>&1";
   ASSERT_EQ(WEXITSTATUS(std::system(one.c_str())), 0);
-  const std::string two = "OMPI_MCA_mpi_warn_on_fork=0 mpirun --allow-run-as-root --oversubscribe -np 2 " +
-                          std::string(INTRUDE_BINARY) + " sweep " + (dir / "two.toml").string() +
-                          " --out " + (dir / "two").string() + " --quiet > " + (dir / "mpi.log").string() + " 2>&1";
+  const std::string two =
+      "OMPI_MCA_mpi_warn_on_fork=0 mpirun --allow-run-as-root --oversubscribe -np 2 " +
+      std::string(INTRUDE_BINARY) + " sweep " + (dir / "two.toml").string() + " --out " +
+      (dir / "two").string() + " --quiet > " + (dir / "mpi.log").string() + " 2>&1";
   ASSERT_EQ(WEXITSTATUS(std::system(two.c_str())), 0) << std::ifstream(dir / "mpi.log").rdbuf();
   EXPECT_EQ(read_csv_without_timing(dir / "one" / "sweep.csv"),
             read_csv_without_timing(dir / "two" / "sweep.csv"));

@@ -52,8 +52,8 @@ TEST_P(LiggghtsReference, TrajectoryMatchesToRoundOff) {
   for (std::size_t r = 0; r < ref.size(); ++r)
     for (std::size_t c = 0; c < ncol; ++c)
       dev[c] = std::max(dev[c], std::fabs(ours[r][c] - ref[r][c]));
-  const char* names[] = {"time", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy",
-                         "wz", "fx", "fy", "fz", "tx", "ty", "tz"};
+  const char* names[] = {"time", "id", "x",  "y",  "z",  "vx", "vy", "vz", "wx",
+                         "wy",   "wz", "fx", "fy", "fz", "tx", "ty", "tz"};
   for (std::size_t c = 0; c < ncol; ++c)
     if (scale[c] > 0) {
       EXPECT_LT(dev[c] / scale[c], 1e-9) << names[c];

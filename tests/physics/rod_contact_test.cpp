@@ -59,10 +59,10 @@ TEST(RodContact, HeadOnBounceOffEveryFeature) {
     ASSERT_TRUE(touched) << f.name;
     const Vec3 vel = w.particles.velocity[0];
     const double vn = dot(vel, f.normal);
-    EXPECT_NEAR(vn / v, e, 0.01 * e) << f.name;                    // restitution along the normal
-    EXPECT_LT(norm(vel - vn * f.normal), 1e-9 * v) << f.name;      // no sideways deflection
+    EXPECT_NEAR(vn / v, e, 0.01 * e) << f.name;                // restitution along the normal
+    EXPECT_LT(norm(vel - vn * f.normal), 1e-9 * v) << f.name;  // no sideways deflection
     const Vec3 dp = w.particles.mass[0] * (vel - (-v * f.normal));
-    EXPECT_LT(norm(impulse + dp), 2e-3 * norm(dp)) << f.name;      // momentum to the rod
+    EXPECT_LT(norm(impulse + dp), 2e-3 * norm(dp)) << f.name;  // momentum to the rod
   }
 }
 

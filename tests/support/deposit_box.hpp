@@ -19,7 +19,9 @@ inline RunConfig deposit_box(double size_over_d, double fill_over_d,
                                  std::to_string(size_over_d * d) + "]",
                              "container.fill_height=" + std::to_string(fill_over_d * d),
                              "intruders.depth=" + std::to_string(0.5 * fill_over_d * d),
-                             "intruders.gap_over_d=1", "bed.method=deposit", "bed.cache=false"};
+                             "intruders.gap_over_d=1",
+                             "bed.method=deposit",
+                             "bed.cache=false"};
   o.insert(o.end(), extra.begin(), extra.end());
   if (std::any_of(extra.begin(), extra.end(),
                   [](const std::string& e) { return e.starts_with("particles.diameter_min"); }))

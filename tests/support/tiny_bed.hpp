@@ -11,9 +11,9 @@
 namespace intrude::testing {
 
 inline RunConfig tiny_config(const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> o{"particles.diameter=0.006", "container.size=[0.06, 0.05]",
+  std::vector<std::string> o{"particles.diameter=0.006",   "container.size=[0.06, 0.05]",
                              "container.fill_height=0.04", "intruders.depth=0.02",
-                             "intruders.gap_over_d=1", "bed.cache=false"};
+                             "intruders.gap_over_d=1",     "bed.cache=false"};
   o.insert(o.end(), extra.begin(), extra.end());
   return parse_run_config("", "tiny", o);
 }

@@ -76,13 +76,15 @@ Snapshot synthetic() {
   s.label = "z=4cm";
   for (std::uint32_t i = 0; i < 50; ++i) {
     s.id.push_back(i);
-    s.position.push_back({0.05 + 0.001 * (i % 5), 0.05 + 0.002 * (i - 25.0), 0.02 - 0.0005 * (i % 7)});
+    s.position.push_back(
+        {0.05 + 0.001 * (i % 5), 0.05 + 0.002 * (i - 25.0), 0.02 - 0.0005 * (i % 7)});
     s.velocity.push_back({0, i < 25 ? -0.5 : 0.5, -0.2});
     s.angular_velocity.push_back({0, 0, 1.0 * i});
     s.radius.push_back(0.001);
   }
   for (std::uint32_t i = 0; i + 1 < 50; ++i)
-    s.contacts.push_back({i, static_cast<std::int64_t>(i + 1), {0, 0, 0}, 0.1 + 0.01 * i, {0, 0, 0}});
+    s.contacts.push_back(
+        {i, static_cast<std::int64_t>(i + 1), {0, 0, 0}, 0.1 + 0.01 * i, {0, 0, 0}});
   s.contacts.push_back({3, -1, {0, 0, 0}, 100.0, {0, 0, 0}});  // a wall contact: not counted
   s.contacts.back().normal_force = 100.0;
   s.contacts[10].normal_force = 5.0;  // one very strong force

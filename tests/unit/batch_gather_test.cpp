@@ -2,6 +2,8 @@
 // gather it replaces, bit for bit: random records, owners that repeat as in a half list,
 // partners that repeat within a group, and pairs at the very end of the spring array (the
 // masked loads must not read past it; ASan builds take the scalar path).
+#include "intrude/contact/batch_gather.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,8 +11,6 @@
 #include <cstdint>
 #include <random>
 #include <vector>
-
-#include "intrude/contact/batch_gather.hpp"
 
 namespace intrude {
 namespace {
@@ -27,13 +27,15 @@ TEST(BatchGather, LanesEqualTheScalarGather) {
   std::vector<GrainMotion> motion(n);
   for (std::size_t i = 0; i < n; ++i) {
     shape[i] = {u(rng), u(rng), u(rng), 1.0 + u(rng)};
-    motion[i] = {{u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)}, 2.0 + u(rng),
+    motion[i] = {{u(rng), u(rng), u(rng)},
+                 {u(rng), u(rng), u(rng)},
+                 2.0 + u(rng),
                  static_cast<std::uint32_t>(i % 3)};
   }
   std::vector<std::uint32_t> owner(pairs), partner(pairs);
   std::vector<Vec3> spring(pairs);
   for (std::size_t k = 0; k < pairs; ++k) {
-    owner[k] = static_cast<std::uint32_t>(k / 3);           // owners ascend, ~3 pairs each
+    owner[k] = static_cast<std::uint32_t>(k / 3);  // owners ascend, ~3 pairs each
     partner[k] = static_cast<std::uint32_t>((k * 7) % 5 + owner[k] + 1);  // partners repeat
     spring[k] = {u(rng), u(rng), u(rng)};
   }
@@ -47,8 +49,8 @@ TEST(BatchGather, LanesEqualTheScalarGather) {
   HertzBatch b;
   for (std::size_t g = 0; g < pair.size(); g += 8) {
     const std::size_t s = 3 + g % 40;  // lanes not aligned to the vector width
-    batch_gather8(b, s, pair.data() + g, owner.data(), partner.data(), shape.data(),
-                  motion.data(), spring.data());
+    batch_gather8(b, s, pair.data() + g, owner.data(), partner.data(), shape.data(), motion.data(),
+                  spring.data());
     for (std::size_t q = 0; q < 8; ++q) {
       const std::uint32_t k = pair[g + q], i = owner[k], j = partner[k];
       const std::size_t l = s + q;
@@ -113,13 +115,13 @@ TEST(BatchGather, SplitEqualsThePairByPairSplit) {
     const std::uint32_t ke = std::min<std::uint32_t>(kb + 64, pairs);
     std::uint32_t ns = 0;  // per chunk, as World uses it
     split_candidates(true, kb, ke, 64, pairs - 1, owner.data(), partner.data(), shape.data(),
-                     motion.data(), spring.data(), f_vec.data(), t_vec.data(), nt_vec,
-                     a_vec.data(), na_vec, s_vec.data() + ns_vec, ns);
+                     motion.data(), spring.data(), f_vec.data(), t_vec.data(), nt_vec, a_vec.data(),
+                     na_vec, s_vec.data() + ns_vec, ns);
     ns_vec += ns;
     ns = 0;
     split_candidates(false, kb, ke, 64, pairs - 1, owner.data(), partner.data(), shape.data(),
-                     motion.data(), spring.data(), f_ref.data(), t_ref.data(), nt_ref,
-                     a_ref.data(), na_ref, s_ref.data() + ns_ref, ns);
+                     motion.data(), spring.data(), f_ref.data(), t_ref.data(), nt_ref, a_ref.data(),
+                     na_ref, s_ref.data() + ns_ref, ns);
     ns_ref += ns;
   }
   ASSERT_EQ(nt_vec + na_vec, pairs);

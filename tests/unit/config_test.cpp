@@ -1,5 +1,7 @@
 // Config reading: defaults reproduce Table I and Sec. II.A; overrides; every bad input is an
 // error that names the key, the value and what is allowed.
+#include "intrude/io/config.hpp"
+
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -7,7 +9,6 @@
 #include <fstream>
 #include <sstream>
 
-#include "intrude/io/config.hpp"
 #include "intrude/io/config_schema.hpp"
 
 namespace intrude {
@@ -32,9 +33,9 @@ TEST(Config, DefaultsAreThePapers) {
 }
 
 TEST(Config, GapInDiametersAndOverrides) {
-  const RunConfig c = parse_run_config("[particles]\ndiameter = 0.004\n", "t",
-                                       {"intruders.gap_over_d=2.5", "intruders.shape=cylinder",
-                                        "particles.friction=0.8"});
+  const RunConfig c = parse_run_config(
+      "[particles]\ndiameter = 0.004\n", "t",
+      {"intruders.gap_over_d=2.5", "intruders.shape=cylinder", "particles.friction=0.8"});
   EXPECT_DOUBLE_EQ(c.intruders.gap, 0.01);
   EXPECT_EQ(c.intruders.shape, IntruderShape::kCylinder);
   EXPECT_DOUBLE_EQ(c.particles.friction, 0.8);
@@ -51,13 +52,15 @@ TEST(Config, DensifyFrictionFollowsTheTargetUnlessSet) {
   EXPECT_LT(c.bed.densify_friction, 0.20);
   const RunConfig denser = parse_run_config("[bed]\npacking_fraction = 0.63\n", "t");
   EXPECT_LT(denser.bed.densify_friction, c.bed.densify_friction);
-  const RunConfig set = parse_run_config("[bed]\npacking_fraction = 0.62\ndensify_friction = 0.3\n", "t");
+  const RunConfig set =
+      parse_run_config("[bed]\npacking_fraction = 0.62\ndensify_friction = 0.3\n", "t");
   EXPECT_DOUBLE_EQ(set.bed.densify_friction, 0.3);
 }
 
 TEST(Config, ResolvedConfigRoundTrips) {
-  const RunConfig c = parse_run_config("[particles]\ndiameter_min = 0.0008\ndiameter_max = 0.0016\n",
-                                       "t", {"intruders.gap_over_d=4"});
+  const RunConfig c =
+      parse_run_config("[particles]\ndiameter_min = 0.0008\ndiameter_max = 0.0016\n", "t",
+                       {"intruders.gap_over_d=4"});
   const RunConfig back = parse_run_config(config_to_toml(c), "resolved");
   EXPECT_EQ(config_to_json(back), config_to_json(c));
 }
@@ -112,14 +115,18 @@ std::vector<RunConfig> varied_configs() {
   return {parse_run_config("", "t"),
           load_run_config(std::string(INTRUDE_SOURCE_DIR) + "/examples/quick.toml"),
           load_run_config(std::string(INTRUDE_SOURCE_DIR) + "/examples/paper.toml"),
-          parse_run_config("", "t", {"particles.diameter_min=0.0008", "particles.diameter_max=0.0016",
-                                     "intruders.gap_over_d=4.5", "intruders.shape=cylinder"}),
-          parse_run_config("", "t", {"intruders.gap=0.0037", "walls.friction=0.1",
-                                     "bed.packing_fraction=0.62", "bed.cache=false"}),
-          parse_run_config("", "t", {"bed.method=deposit", "output.snapshot_depths=[0.05, 0.01]",
-                                     "output.snapshots=false", "bed.particle_count=1000"}),
-          parse_run_config("", "t", {"bed.replicate=[3, 2]", "bed.compact_packing_fraction=0.55",
-                                     "bed.cache_dir=/tmp/beds", "run.threads=3", "bed.seed=7"})};
+          parse_run_config("", "t",
+                           {"particles.diameter_min=0.0008", "particles.diameter_max=0.0016",
+                            "intruders.gap_over_d=4.5", "intruders.shape=cylinder"}),
+          parse_run_config("", "t",
+                           {"intruders.gap=0.0037", "walls.friction=0.1",
+                            "bed.packing_fraction=0.62", "bed.cache=false"}),
+          parse_run_config("", "t",
+                           {"bed.method=deposit", "output.snapshot_depths=[0.05, 0.01]",
+                            "output.snapshots=false", "bed.particle_count=1000"}),
+          parse_run_config("", "t",
+                           {"bed.replicate=[3, 2]", "bed.compact_packing_fraction=0.55",
+                            "bed.cache_dir=/tmp/beds", "run.threads=3", "bed.seed=7"})};
 }
 
 TEST(Config, ResolvedConfigRoundTripsExactly) {
@@ -133,9 +140,11 @@ TEST(Config, ResolvedConfigRoundTripsExactly) {
 }
 
 TEST(Config, ResolvedConfigCarriesTheGapInDiameters) {
-  const RunConfig c = parse_run_config("[particles]\ndiameter = 0.004\n", "t", {"intruders.gap_over_d=2.5"});
+  const RunConfig c =
+      parse_run_config("[particles]\ndiameter = 0.004\n", "t", {"intruders.gap_over_d=2.5"});
   EXPECT_EQ(config_to_json(c)["intruders"]["gap_over_d"], 2.5);
-  const RunConfig m = parse_run_config("[particles]\ndiameter = 0.004\n", "t", {"intruders.gap=0.01"});
+  const RunConfig m =
+      parse_run_config("[particles]\ndiameter = 0.004\n", "t", {"intruders.gap=0.01"});
   EXPECT_DOUBLE_EQ(m.intruders.gap_over_d, 2.5);
   EXPECT_EQ(config_to_json(m)["intruders"]["gap"], 0.01);
   // A resolved config of a version without gap_over_d: derived from gap.
@@ -150,10 +159,12 @@ TEST(Config, OverrideOfOneAlternativeDropsTheOther) {
   const std::string base = "[intruders]\ngap_over_d = 3\n";
   EXPECT_DOUBLE_EQ(parse_run_config(base, "t", {"intruders.gap=0.01"}).intruders.gap, 0.01);
   const RunConfig resolved = parse_run_config(base, "t");
-  const RunConfig again = parse_run_config(config_to_toml(resolved), "resolved", {"intruders.gap_over_d=5"});
+  const RunConfig again =
+      parse_run_config(config_to_toml(resolved), "resolved", {"intruders.gap_over_d=5"});
   EXPECT_DOUBLE_EQ(again.intruders.gap, 5 * 2e-3);
-  const RunConfig mono = parse_run_config("[particles]\ndiameter_min = 0.001\ndiameter_max = 0.002\n",
-                                          "t", {"particles.diameter=0.003"});
+  const RunConfig mono =
+      parse_run_config("[particles]\ndiameter_min = 0.001\ndiameter_max = 0.002\n", "t",
+                       {"particles.diameter=0.003"});
   EXPECT_FALSE(mono.particles.polydisperse());
   EXPECT_DOUBLE_EQ(mono.particles.diameter, 0.003);
 }
@@ -166,7 +177,8 @@ TEST(Config, OverridesOfStringsAreText) {
     parse_run_config("", "t", {"particles.diamter=1"});
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("particles.diamter = 1: unknown key"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("particles.diamter = 1: unknown key"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -182,17 +194,21 @@ TEST(Config, EveryKeyOfTheTableIsReadAndWritten) {
       EXPECT_TRUE(config_to_json(parse_run_config("", "t"))[std::string(k.section())].contains(
           std::string(k.name())));
     }
-    if (k.type == KeyType::kString || k.type == KeyType::kBoolean || k.type == KeyType::kChoice) continue;
+    if (k.type == KeyType::kString || k.type == KeyType::kBoolean || k.type == KeyType::kChoice)
+      continue;
     const double bad = !std::isinf(k.allowed.lo) ? k.allowed.lo - 1.0 : k.allowed.hi + 1.0;
     std::string text = k.type == KeyType::kInteger || k.type == KeyType::kIntegerPair
-                           ? std::to_string(static_cast<long long>(bad)) : fmt::format("{:.17g}", bad);
-    if (k.type == KeyType::kNumberPair || k.type == KeyType::kIntegerPair) text = "[" + text + ", " + text + "]";
+                           ? std::to_string(static_cast<long long>(bad))
+                           : fmt::format("{:.17g}", bad);
+    if (k.type == KeyType::kNumberPair || k.type == KeyType::kIntegerPair)
+      text = "[" + text + ", " + text + "]";
     if (k.type == KeyType::kNumberList) text = "[" + text + "]";
     try {
       parse_run_config("", "t", {std::string(k.key) + "=" + text});
       ADD_FAILURE() << "accepted " << text;
     } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(std::string(k.key) + " = "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(std::string(k.key) + " = "), std::string::npos)
+          << e.what();
     }
   }
 }
@@ -204,7 +220,8 @@ TEST(Config, RulesReadAsTheyCheck) {
   EXPECT_EQ(find_config_key("run.threads")->rule(), "an integer in 0..1024");
   EXPECT_EQ(find_config_key("bed.seed")->rule(), "an integer >= 0");
   EXPECT_EQ(find_config_key("intruders.shape")->rule(), "\"square\" or \"cylinder\"");
-  EXPECT_EQ(find_config_key("bed.replicate")->rule(), "an array of two integers [x, y], each in 1..64");
+  EXPECT_EQ(find_config_key("bed.replicate")->rule(),
+            "an array of two integers [x, y], each in 1..64");
   EXPECT_EQ(find_config_key("nonsense.key"), nullptr);
 }
 

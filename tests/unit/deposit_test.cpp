@@ -1,6 +1,8 @@
 // Sequential deposition: the packing is overlap-free, inside the container, every grain is
 // carried by the grains placed before it (or the floor) with non-negative normal forces, and the
 // bulk packing fraction is that of random sequential deposition (Visscher & Bolsterli 1972).
+#include "intrude/scene/deposit.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,14 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "../support/deposit_box.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/neighbor/cell_grid.hpp"
 #include "intrude/neighbor/pair_list.hpp"
 #include "intrude/scene/bed.hpp"
-#include "intrude/scene/deposit.hpp"
 #include "intrude/scene/measure.hpp"
-
-#include "../support/deposit_box.hpp"
 
 namespace intrude {
 namespace {
@@ -91,8 +91,8 @@ void expect_stable_packing(const RunConfig& cfg) {
     if (lx - r - x.x < touch) normals.push_back({-1, 0, 0});
     if (x.y - r < touch) normals.push_back({0, 1, 0});
     if (ly - r - x.y < touch) normals.push_back({0, -1, 0});
-    EXPECT_TRUE(carries_weight(normals)) << "grain " << i << " at z = " << x.z / d
-                                         << " d has " << normals.size() << " supports";
+    EXPECT_TRUE(carries_weight(normals))
+        << "grain " << i << " at z = " << x.z / d << " d has " << normals.size() << " supports";
   }
   EXPECT_LE(worst, tol);
   EXPECT_GT(on_floor, 20u);  // the first layer lies on the floor
@@ -101,7 +101,8 @@ void expect_stable_packing(const RunConfig& cfg) {
 TEST(Deposit, OverlapFreeInsideAndEveryGrainCarried) { expect_stable_packing(deposit_box(10, 8)); }
 
 TEST(Deposit, PolydisperseOverlapFreeAndCarried) {
-  expect_stable_packing(deposit_box(10, 8, {"particles.diameter_min=0.004", "particles.diameter_max=0.008"}));
+  expect_stable_packing(
+      deposit_box(10, 8, {"particles.diameter_min=0.004", "particles.diameter_max=0.008"}));
 }
 
 TEST(Deposit, DeterministicInTheSeed) {

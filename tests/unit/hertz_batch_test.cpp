@@ -5,6 +5,8 @@
 // scalar call does). Random contacts cover sticking, sliding (spring rescaled), a zero spring,
 // e = 1 (no damping) and mixed materials; a full batch and batches whose size is not a multiple
 // of the SIMD width. The law itself is tested against Appendix A in physics/contact_law_test.
+#include "intrude/contact/hertz_batch.hpp"
+
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -12,7 +14,6 @@
 #include <random>
 #include <vector>
 
-#include "intrude/contact/hertz_batch.hpp"
 #include "intrude/contact/hertz_history.hpp"
 
 namespace intrude {
@@ -162,8 +163,9 @@ TEST(HertzBatch, WallKernelMatchesScalarKernelBitForBit) {
     batch.size = m;
     for (std::size_t q = 0; q < m; ++q) {
       const std::size_t c = first + q;
-      params[q] = make_pair_params(grain, c % 2 ? steel : grain, c % 5 == 0 ? 1.0 : 0.2 + 0.7 * u(rng),
-                                   c % 7 == 0 ? 0.0 : 0.1 + 0.9 * u(rng));
+      params[q] =
+          make_pair_params(grain, c % 2 ? steel : grain, c % 5 == 0 ? 1.0 : 0.2 + 0.7 * u(rng),
+                           c % 7 == 0 ? 0.0 : 0.1 + 0.9 * u(rng));
       const double r = 1e-3 * (0.5 + u(rng));
       Vec3 dir = random_vec(rng, 1.0);
       normal[q] = (1.0 / norm(dir)) * dir;

@@ -1,10 +1,10 @@
 // Verlet lists against an O(N^2) brute force, and tangential history across rebuilds and
 // spatial re-sorting of particle slots.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <numeric>
-#include <omp.h>
 #include <random>
 #include <set>
 
@@ -269,8 +269,8 @@ TEST(PairList, HistorySurvivesRebuildsAndSorting) {
     diff = std::max(diff, norm(a[i] - b[i]));
     moved = std::max(moved, std::fabs(a[i].x - 0.00201 * (i / 18)));
   }
-  EXPECT_GT(moved, 5e-4);   // things really happened
-  EXPECT_LT(diff, 1e-12);   // summation order differs after sorting: round-off only
+  EXPECT_GT(moved, 5e-4);  // things really happened
+  EXPECT_LT(diff, 1e-12);  // summation order differs after sorting: round-off only
 }
 
 }  // namespace

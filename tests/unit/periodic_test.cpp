@@ -96,7 +96,8 @@ TEST(PeriodicWorld, CollisionAcrossAFaceEqualsOneAwayFromIt) {
     // Periodic: they meet across x = 0 while both cross y = 0 (the image of the pair changes
     // during the contact). Reference: the same, shifted by one period in x and y.
     const double s = periodic ? 0.0 : L;
-    w.particles.add({s + 0.0004, s + 0.0006, 0.005}, {-0.5, -1.0, 0.0}, {0, 30, 10}, 0.001, 1100, 0);
+    w.particles.add({s + 0.0004, s + 0.0006, 0.005}, {-0.5, -1.0, 0.0}, {0, 30, 10}, 0.001, 1100,
+                    0);
     w.particles.add({0.0079, s + 0.0007, 0.0051}, {0.5, -0.9, 0.0}, {5, 0, -20}, 0.001, 1100, 0);
     return w;
   };
@@ -138,7 +139,8 @@ World periodic_gas(int threads, int steps, Vec3* momentum0, std::size_t* across_
                         {0.8 * u(rng), 0.8 * u(rng), 0.8 * u(rng)}, {100 * u(rng), 0, 0}, 0.001,
                         1100, 0);
   Vec3 p0{};
-  for (std::size_t i = 0; i < w.particles.size(); ++i) p0 += w.particles.mass[i] * w.particles.velocity[i];
+  for (std::size_t i = 0; i < w.particles.size(); ++i)
+    p0 += w.particles.mass[i] * w.particles.velocity[i];
   if (momentum0) *momentum0 = p0;
   w.setup();
   std::size_t most = 0;

@@ -14,10 +14,10 @@ namespace intrude {
 namespace {
 
 RunConfig replicated_config() {
-  return parse_run_config("", "rep",
-                          {"particles.diameter=0.006", "container.size=[0.12, 0.10]",
-                           "container.fill_height=0.04", "intruders.depth=0.02",
-                           "bed.replicate=[2, 2]", "bed.cache=false"});
+  return parse_run_config(
+      "", "rep",
+      {"particles.diameter=0.006", "container.size=[0.12, 0.10]", "container.fill_height=0.04",
+       "intruders.depth=0.02", "bed.replicate=[2, 2]", "bed.cache=false"});
 }
 
 // The patch of replicated_config() after a short pour: contacts with springs everywhere.
@@ -113,16 +113,18 @@ TEST(Replicate, CopiesAreCutAtTheWalls) {
   const double r = 0.003, lx = 0.12, ly = 0.10;
   std::size_t cut_expected = 0;
   for (const Vec3& x0 : patch.particles.position) {
-    const double x = x0.x - 0.06 * std::floor(x0.x / 0.06), y = x0.y - 0.05 * std::floor(x0.y / 0.05);
+    const double x = x0.x - 0.06 * std::floor(x0.x / 0.06),
+                 y = x0.y - 0.05 * std::floor(x0.y / 0.05);
     // Per direction, the copy in the first or the last tile is cut.
-    const int keep_x = 2 - (x < r) - (x + 0.06 > lx - r), keep_y = 2 - (y < r) - (y + 0.05 > ly - r);
+    const int keep_x = 2 - (x < r) - (x + 0.06 > lx - r),
+              keep_y = 2 - (y < r) - (y + 0.05 > ly - r);
     cut_expected += 4 - keep_x * keep_y;
   }
   EXPECT_GT(cut_expected, 0u);
   EXPECT_EQ(full.particles.size(), 4 * patch.particles.size() - cut_expected);
   // Within a few percent of the container's count (the patch held the share the walls cut).
-  EXPECT_NEAR(static_cast<double>(full.particles.size()), static_cast<double>(particle_count_for(cfg)),
-              0.04 * particle_count_for(cfg));
+  EXPECT_NEAR(static_cast<double>(full.particles.size()),
+              static_cast<double>(particle_count_for(cfg)), 0.04 * particle_count_for(cfg));
   for (const Vec3& x : full.particles.position) {
     EXPECT_GE(x.x, r);
     EXPECT_LE(x.x, lx - r);

@@ -9,11 +9,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "../support/tiny_bed.hpp"
 #include "intrude/core/binary_io.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/run/checkpoint.hpp"
 #include "intrude/run/outputs.hpp"
-#include "../support/tiny_bed.hpp"
 
 namespace intrude {
 namespace {
@@ -79,7 +79,10 @@ struct IntrusionFixture {
     state.work = 0.125;
     state.peak_force = 2.5;
     for (int k = 0; k < 3; ++k)
-      samples.push_back({1e-5 * k, -1e-3 + 1e-5 * k, 0.5 * k, {Vec3{0.1 * k, 0.2, 0.3}, Vec3{0.4, 0.5 * k, 0.6}}});
+      samples.push_back({1e-5 * k,
+                         -1e-3 + 1e-5 * k,
+                         0.5 * k,
+                         {Vec3{0.1 * k, 0.2, 0.3}, Vec3{0.4, 0.5 * k, 0.6}}});
     state.prev = samples.back();
   }
   std::string bytes(const std::string& fingerprint) const {
@@ -142,7 +145,8 @@ TEST(BedCheckpoint, EveryTruncationIsAnError) {
     std::stringstream cut(bytes.substr(0, n));
     World b = make_container(cfg);
     BedResume r;
-    EXPECT_THROW(read_bed_checkpoint(cut, fp, b, r), std::runtime_error) << n << " of " << bytes.size();
+    EXPECT_THROW(read_bed_checkpoint(cut, fp, b, r), std::runtime_error)
+        << n << " of " << bytes.size();
   }
 }
 
@@ -179,7 +183,8 @@ TEST(IntrusionCheckpoint, ReadsBackStateSamplesBedAndWorld) {
   EXPECT_EQ(f.world.state_checksum(), b.state_checksum());
   EXPECT_EQ(std::memcmp(&r.state, &f.state, sizeof(IntrusionState)), 0);
   ASSERT_EQ(r.samples.size(), f.samples.size());
-  EXPECT_EQ(std::memcmp(r.samples.data(), f.samples.data(), f.samples.size() * sizeof(ForceSample)), 0);
+  EXPECT_EQ(std::memcmp(r.samples.data(), f.samples.data(), f.samples.size() * sizeof(ForceSample)),
+            0);
   expect_same_bed_stats(bed.stats, f.bed.stats);
   EXPECT_TRUE(bed.cached);
   // A resumed world steps on exactly as the original.
@@ -198,11 +203,12 @@ TEST(IntrusionCheckpoint, AnotherConfigIsNotResumedAndTruncationIsAnError) {
     World b = make_container(f.cfg);
     IntrusionResume r;
     CheckpointedBed bed;
-    EXPECT_FALSE(read_intrusion_checkpoint(in, run_fingerprint(tiny_config({"intruders.speed=2"})), b, r, bed));
+    EXPECT_FALSE(read_intrusion_checkpoint(in, run_fingerprint(tiny_config({"intruders.speed=2"})),
+                                           b, r, bed));
     EXPECT_EQ(b.particles.size(), 0u);
   }
-  const std::size_t head = 8 + 8 + fp.size() + sizeof(IntrusionState) + 8 +
-                           f.samples.size() * sizeof(ForceSample) + 64;
+  const std::size_t head =
+      8 + 8 + fp.size() + sizeof(IntrusionState) + 8 + f.samples.size() * sizeof(ForceSample) + 64;
   std::vector<std::size_t> cuts{bytes.size() - 1};
   for (std::size_t n = 0; n < bytes.size(); n += n < head ? 1 : 97) cuts.push_back(n);
   for (const std::size_t n : cuts) {
@@ -243,19 +249,21 @@ TEST(IntrusionCheckpoint, LayoutOnDisk) {
 
 TEST(RunFingerprint, IgnoresTheRunEnvironmentAndOutputsOnly) {
   const std::string fp = run_fingerprint(tiny_config());
-  EXPECT_EQ(fp, run_fingerprint(tiny_config({"run.threads=2", "run.checkpoint_interval=5",
-                                             "output.snapshots=true"})));
+  EXPECT_EQ(fp, run_fingerprint(tiny_config(
+                    {"run.threads=2", "run.checkpoint_interval=5", "output.snapshots=true"})));
   EXPECT_NE(fp, run_fingerprint(tiny_config({"intruders.speed=2"})));
   EXPECT_NE(fp, run_fingerprint(tiny_config({"bed.seed=3"})));
 }
 
 TEST(RunOutputs, ForceCsvText) {
-  const std::vector<ForceSample> s{{0.0, -0.001, 0.0, {Vec3{}, Vec3{}}},
-                                   {1.23456789e-5, 0.25, 1.0 / 3.0, {Vec3{1, 2, 3}, Vec3{-4, 5e-7, 6}}}};
-  EXPECT_EQ(force_csv(s),
-            "time_s,depth_m,fz_total_N,fx_rod0_N,fy_rod0_N,fz_rod0_N,fx_rod1_N,fy_rod1_N,fz_rod1_N\n"
-            "0,-0.001,0,0,0,0,0,0,0\n"
-            "1.23456789e-05,0.25,0.333333333,1,2,3,-4,5e-07,6\n");
+  const std::vector<ForceSample> s{
+      {0.0, -0.001, 0.0, {Vec3{}, Vec3{}}},
+      {1.23456789e-5, 0.25, 1.0 / 3.0, {Vec3{1, 2, 3}, Vec3{-4, 5e-7, 6}}}};
+  EXPECT_EQ(
+      force_csv(s),
+      "time_s,depth_m,fz_total_N,fx_rod0_N,fy_rod0_N,fz_rod0_N,fx_rod1_N,fy_rod1_N,fz_rod1_N\n"
+      "0,-0.001,0,0,0,0,0,0,0\n"
+      "1.23456789e-05,0.25,0.333333333,1,2,3,-4,5e-07,6\n");
 }
 
 TEST(RunOutputs, BedCsvInIdOrderWithExactValues) {
@@ -309,7 +317,8 @@ TEST(RunOutputs, SummaryHoldsResultsBedAndResolvedConfig) {
 }
 
 TEST(RunOutputs, BedCacheEntryStoresAndLoads) {
-  const fs::path dir = fs::temp_directory_path() / ("intrude_run_files_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("intrude_run_files_" + std::to_string(getpid()));
   fs::remove_all(dir);
   const RunConfig cfg = tiny_config({"bed.cache=true", "bed.cache_dir=\"" + dir.string() + "\""});
   const BedCacheEntry e = bed_cache_entry(cfg);

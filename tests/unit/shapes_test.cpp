@@ -1,10 +1,11 @@
 // Closest-point queries of the rod shapes: faces, edges, corners, end caps, rims, inside points.
+#include "intrude/boundary/shapes.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "intrude/boundary/body.hpp"
-#include "intrude/boundary/shapes.hpp"
 
 namespace intrude {
 namespace {

@@ -36,10 +36,11 @@ TEST(SweepResults, GapOverDFromTheResolvedConfig) {
 }
 
 TEST(SweepResults, CaseRowSplitsCurveAndSeed) {
-  const CaseResult r = case_result(
-      make_case("c", {{"intruders.gap_over_d", "2"}, {"bed.seed", "7"}, {"intruders.shape", "cylinder"},
-                      {"intruders.speed", "2"}}),
-      summary(0.008, 0.004, 0.5, "cylinder"));
+  const CaseResult r = case_result(make_case("c", {{"intruders.gap_over_d", "2"},
+                                                   {"bed.seed", "7"},
+                                                   {"intruders.shape", "cylinder"},
+                                                   {"intruders.speed", "2"}}),
+                                   summary(0.008, 0.004, 0.5, "cylinder"));
   EXPECT_EQ(r.seed, "7");
   EXPECT_EQ(r.curve, "intruders.shape=cylinder,intruders.speed=2");
   EXPECT_DOUBLE_EQ(r.gap_over_d, 2.0);
@@ -80,7 +81,8 @@ TEST(SweepResults, CurvesAndCsv) {
     for (int k = 0; k < 3; ++k) {
       const std::string g = fmt::format("{}", gaps[k]);
       rows.push_back(case_result(
-          make_case(std::string(shape) + g, {{"intruders.gap_over_d", g}, {"intruders.shape", shape}}),
+          make_case(std::string(shape) + g,
+                    {{"intruders.gap_over_d", g}, {"intruders.shape", shape}}),
           summary(gaps[k] * 0.004, 0.004, works[k] * (shape[0] == 's' ? 1.0 : 2.0), shape)));
     }
   const auto curves = analyze_curves(rows);
@@ -106,8 +108,8 @@ TEST(SweepResults, CurvesAndCsv) {
 }
 
 TEST(SweepResults, OneUnnamedCurveIsAll) {
-  const std::vector<CaseResult> rows{case_result(make_case("a", {{"intruders.gap_over_d", "1"}}),
-                                                 summary(0.004, 0.004, 0.3))};
+  const std::vector<CaseResult> rows{
+      case_result(make_case("a", {{"intruders.gap_over_d", "1"}}), summary(0.004, 0.004, 0.3))};
   const json j = curves_json(analyze_curves(rows));
   EXPECT_TRUE(j.contains("all"));
 }

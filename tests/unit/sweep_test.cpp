@@ -1,4 +1,6 @@
 // Sweep expansion (product, zip, errors) and W(s/d) curve analysis on synthetic curves.
+#include "intrude/sweep/sweep.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,7 +8,6 @@
 #include <fstream>
 
 #include "intrude/io/config.hpp"
-#include "intrude/sweep/sweep.hpp"
 
 namespace intrude {
 namespace {
@@ -69,11 +70,14 @@ TEST_F(SweepFile, ErrorsNameTheProblem) {
     }
     return std::string("accepted");
   };
-  EXPECT_NE(message("base = \"base.toml\"\n[vary]\n\"intruders.gap_over_d\" = []\n").find("must not be empty"),
+  EXPECT_NE(message("base = \"base.toml\"\n[vary]\n\"intruders.gap_over_d\" = []\n")
+                .find("must not be empty"),
             std::string::npos);
-  EXPECT_NE(message("base = \"base.toml\"\n[vary]\n\"intruders.gap_ovr_d\" = [1]\n").find("intruders.gap_ovr_d"),
+  EXPECT_NE(message("base = \"base.toml\"\n[vary]\n\"intruders.gap_ovr_d\" = [1]\n")
+                .find("intruders.gap_ovr_d"),
             std::string::npos);
-  EXPECT_NE(message("base = \"base.toml\"\nmode = \"zip\"\n[vary]\n\"bed.seed\" = [1, 2]\n\"intruders.gap_over_d\" = [1]\n")
+  EXPECT_NE(message("base = \"base.toml\"\nmode = \"zip\"\n[vary]\n\"bed.seed\" = [1, "
+                    "2]\n\"intruders.gap_over_d\" = [1]\n")
                 .find("equal length"),
             std::string::npos);
   EXPECT_NE(message("[vary]\n\"bed.seed\" = [1]\n").find("base"), std::string::npos);
@@ -103,7 +107,9 @@ TEST(Curve, PeakPlateauAndUncertaintyOfASyntheticCurve) {
   // W = plateau + bump at s/d = 3: peak 25 % above the plateau.
   std::vector<CurvePoint> pts;
   for (double g : {0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 10.0, 12.0, 15.0, 20.0})
-    pts.push_back({g, 0.4 * (1.0 + 0.25 * std::exp(-std::pow(g - 3.0, 2) / 2.0)) - (g == 0 ? 0.1 : 0.0), 0.0, 1});
+    pts.push_back(
+        {g, 0.4 * (1.0 + 0.25 * std::exp(-std::pow(g - 3.0, 2) / 2.0)) - (g == 0 ? 0.1 : 0.0), 0.0,
+         1});
   const CurveSummary s = summarize_curve(pts, 11.0, {});
   EXPECT_DOUBLE_EQ(s.peak_gap_over_d, 3.0);
   EXPECT_NEAR(s.w_star, 0.5, 1e-12);

@@ -1,5 +1,8 @@
 // VTK XML output: a hand-built snapshot written as .vtu/.pvd, checked structurally here and
 // read back by VTK itself (Debian's python3-vtk9) for counts, values and rod orientation.
+#include "intrude/io/vtk.hpp"
+
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,10 +17,6 @@
 #include <iostream>
 #include <numbers>
 #include <sstream>
-
-#include <fmt/format.h>
-
-#include "intrude/io/vtk.hpp"
 
 namespace intrude {
 namespace {
@@ -191,7 +190,7 @@ class VtkOutput : public ::testing::Test {
     s_.contacts = {
         {4, 7, {0.0011, 0.0, 0.001}, 0.125, {0.0, 0.01, 0.0}},
         {7, 9, {0.0024, 0.0, 0.0026}, 0.5, {0.02, 0.0, 0.0}},
-        {4, -1, {0.0, 0.0, 0.0}, 0.02, {0.001, 0.0, 0.0}},         // floor
+        {4, -1, {0.0, 0.0, 0.0}, 0.02, {0.001, 0.0, 0.0}},       // floor
         {9, -4, {0.0024, 0.0, 0.0066}, 0.75, {-0.1, 0.2, 0.0}},  // rod0
     };
     s_.rods = {{true, {0.0, 0.0, 0.05}, 0.01, 0.1}, {false, {0.0, 0.03, 0.05}, 0.012, 0.08}};
@@ -286,15 +285,14 @@ TEST_F(VtkOutput, VtkReadsThemBack) {
   std::string constants = fmt::format(
       "IDS = [4, 7, 9]\nR2 = {}\nSPEED1 = {}\nV1 = {}\nW2 = {}\nP0 = {}\nTIME = {}\n"
       "FN0 = {}\nFT3 = {}\n",
-      s_.radius[2], norm(s_.velocity[1]), py(s_.velocity[1]),
-      py(s_.angular_velocity[2]), py(p[0]), s_.time, s_.contacts[0].normal_force,
-      py(s_.contacts[3].tangential_force));
-  constants += fmt::format("ENDS = [({}, {}), ({}, {}), ({}, {}), ({}, {})]\n", py(p[0]), py(p[1]),
-                           py(p[1]), py(p[2]), py(p[0]), py(s_.contacts[2].point), py(p[2]),
-                           py(s_.contacts[3].point));
+      s_.radius[2], norm(s_.velocity[1]), py(s_.velocity[1]), py(s_.angular_velocity[2]), py(p[0]),
+      s_.time, s_.contacts[0].normal_force, py(s_.contacts[3].tangential_force));
+  constants +=
+      fmt::format("ENDS = [({}, {}), ({}, {}), ({}, {}), ({}, {})]\n", py(p[0]), py(p[1]), py(p[1]),
+                  py(p[2]), py(p[0]), py(s_.contacts[2].point), py(p[2]), py(s_.contacts[3].point));
   constants += fmt::format(
-      "BIG = {}\nVOL = ({}, {})\nPVD = [(0.0, 'particles.vtu'), (1.25, 'particles.vtu')]\n",
-      kBig, s_.rods[0].width * s_.rods[0].width * s_.rods[0].length,
+      "BIG = {}\nVOL = ({}, {})\nPVD = [(0.0, 'particles.vtu'), (1.25, 'particles.vtu')]\n", kBig,
+      s_.rods[0].width * s_.rods[0].width * s_.rods[0].length,
       0.5 * n * r * r * std::sin(2 * std::numbers::pi / n) * s_.rods[1].length);
   const fs::path script = dir_ / "check_vtk.py";
   std::ofstream(script) << constants << kCheckScript;

@@ -8,10 +8,10 @@
 #include <sstream>
 #include <utility>
 
+#include "../support/tiny_bed.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/scene/bed.hpp"
 #include "intrude/scene/intrusion.hpp"
-#include "../support/tiny_bed.hpp"
 
 namespace intrude {
 namespace {
@@ -39,9 +39,10 @@ TEST(World, SameResultForOneAndTwoThreads) {
 
 // Enough grains (about 2200) for several blocks of the contact loop and for both threads.
 RunConfig medium_config() {
-  return parse_run_config("", "medium",
-                          {"particles.diameter=0.006", "container.size=[0.12, 0.10]",
-                           "container.fill_height=0.035", "intruders.depth=0.02", "bed.cache=false"});
+  return parse_run_config(
+      "", "medium",
+      {"particles.diameter=0.006", "container.size=[0.12, 0.10]", "container.fill_height=0.035",
+       "intruders.depth=0.02", "bed.cache=false"});
 }
 
 TEST(World, SameResultForOneAndTwoThreadsOverSeveralBlocks) {
@@ -232,7 +233,8 @@ TEST(World, TruncatedCheckpointIsAnError) {
 double total_energy(const World& w) {
   double e = w.kinetic_energy();
   const Particles& p = w.particles;
-  for (std::size_t i = 0; i < p.size(); ++i) e -= p.mass[i] * dot(w.settings.gravity, p.position[i]);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    e -= p.mass[i] * dot(w.settings.gravity, p.position[i]);
   const PairList& l = w.pair_list();
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
@@ -269,7 +271,8 @@ TEST(World, EnergyIsConservedWhenElasticAndFrictionless) {
   // Many particle and wall collisions happened (kinetic energy was redistributed) ...
   EXPECT_GT(w.rebuilds(), 10u);
   EXPECT_NE(w.kinetic_energy(), ke0);
-  // ... and the total is conserved to the integrator accuracy at dt = T_Rayleigh/240 (seen: below 1e-6).
+  // ... and the total is conserved to the integrator accuracy at dt = T_Rayleigh/240 (seen: below
+  // 1e-6).
   RecordProperty("relative_energy_change", std::to_string(e1 / e0 - 1.0));
   EXPECT_NEAR(e1 / e0, 1.0, 1e-4);
 }

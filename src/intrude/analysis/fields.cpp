@@ -51,7 +51,8 @@ GridField coarse_grain(const std::vector<Vec3>& position, const std::vector<Vec3
   std::vector<std::pair<std::size_t, double>> weights;
   for (std::size_t p = 0; p < position.size(); ++p) {
     const Vec3 rel = position[p] - origin;
-    const int ci = static_cast<int>(std::round(rel.x / h)), cj = static_cast<int>(std::round(rel.y / h)),
+    const int ci = static_cast<int>(std::round(rel.x / h)),
+              cj = static_cast<int>(std::round(rel.y / h)),
               ck = static_cast<int>(std::round(rel.z / h));
     weights.clear();
     double total = 0.0;
@@ -103,7 +104,8 @@ std::vector<double> strain_rate_magnitude(const GridField& f) {
             ok = false;
             break;
           }
-          const Vec3 du = f.velocity[f.index(hi[0], hi[1], hi[2])] - f.velocity[f.index(lo[0], lo[1], lo[2])];
+          const Vec3 du =
+              f.velocity[f.index(hi[0], hi[1], hi[2])] - f.velocity[f.index(lo[0], lo[1], lo[2])];
           const double dx = (hi[b] - lo[b]) * f.h;
           grad[0][b] = du.x / dx;
           grad[1][b] = du.y / dx;

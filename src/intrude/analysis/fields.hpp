@@ -31,13 +31,13 @@ std::vector<ProfileBin> velocity_profile(const Snapshot& s, const ProfileRegion&
 // per particle over the grid nodes it reaches, so the grid integral of density and momentum
 // equals the particle sums exactly (for particles whose kernel lies inside the grid).
 struct GridField {
-  Vec3 origin;  // node (0,0,0), m
-  double h = 0; // node spacing, m
+  Vec3 origin;   // node (0,0,0), m
+  double h = 0;  // node spacing, m
   int nx = 0, ny = 0, nz = 0;
-  std::vector<double> density;   // kg/m^3
-  std::vector<Vec3> momentum;    // kg/(m^2 s)
-  std::vector<Vec3> velocity;    // momentum / density where density > min_density, else 0
-  double min_density = 0.0;      // kg/m^3: nodes at or below it hold no material
+  std::vector<double> density;  // kg/m^3
+  std::vector<Vec3> momentum;   // kg/(m^2 s)
+  std::vector<Vec3> velocity;   // momentum / density where density > min_density, else 0
+  double min_density = 0.0;     // kg/m^3: nodes at or below it hold no material
   std::size_t index(int i, int j, int k) const {
     return (static_cast<std::size_t>(k) * ny + j) * nx + i;
   }
@@ -52,11 +52,11 @@ std::vector<double> strain_rate_magnitude(const GridField& f);
 
 // --- Normal-force statistics (Figs. 8, 13) ---
 struct ForceStatistics {
-  double mean = 0.0;                 // <f_n> over particle-particle contacts, N
+  double mean = 0.0;  // <f_n> over particle-particle contacts, N
   std::size_t contacts = 0;
-  std::size_t very_strong = 0;       // f_n > strong_factor <f_n>
-  std::vector<double> bin_center;    // f_n / <f_n>
-  std::vector<double> density;       // probability density (integrates to 1)
+  std::size_t very_strong = 0;     // f_n > strong_factor <f_n>
+  std::vector<double> bin_center;  // f_n / <f_n>
+  std::vector<double> density;     // probability density (integrates to 1)
 };
 ForceStatistics normal_force_statistics(const Snapshot& s, double bin_width = 0.25,
                                         double max_ratio = 30.0, double strong_factor = 6.0);

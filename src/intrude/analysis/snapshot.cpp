@@ -39,17 +39,17 @@ Snapshot capture_snapshot(const World& w, double depth, const std::string& label
   for_each_overlap(w.pair_list(), p.position, p.radius,
                    [&](std::size_t i, std::uint32_t j, std::uint32_t k, const Vec3& d, double dist,
                        double overlap) {
-      const Vec3 nrm = (1.0 / dist) * d;
-      const Vec3 pk = w.pair_force(k);
-      const double fn = dot(pk, nrm);
-      ContactRecord c;
-      c.a = p.id[i];
-      c.b = p.id[j];
-      c.point = p.position[j] + (p.radius[j] - 0.5 * overlap) * nrm;
-      c.normal_force = std::fabs(fn);
-      c.tangential_force = pk - fn * nrm;
-      s.contacts.push_back(c);
-    });
+                     const Vec3 nrm = (1.0 / dist) * d;
+                     const Vec3 pk = w.pair_force(k);
+                     const double fn = dot(pk, nrm);
+                     ContactRecord c;
+                     c.a = p.id[i];
+                     c.b = p.id[j];
+                     c.point = p.position[j] + (p.radius[j] - 0.5 * overlap) * nrm;
+                     c.normal_force = std::fabs(fn);
+                     c.tangential_force = pk - fn * nrm;
+                     s.contacts.push_back(c);
+                   });
   const BoundaryList& bl = w.boundary_list();
   const auto& bf = w.boundary_forces();
   for (std::size_t e = 0; e < bl.size(); ++e) {
@@ -110,7 +110,8 @@ Snapshot read_snapshot(const std::string& path) {
   if (!i) throw std::runtime_error("cannot read snapshot '" + path + "'");
   std::uint64_t magic = 0;
   get(i, magic);
-  if (magic != kSnapshotMagic) throw std::runtime_error("'" + path + "' is not an intrude snapshot");
+  if (magic != kSnapshotMagic)
+    throw std::runtime_error("'" + path + "' is not an intrude snapshot");
   Snapshot s;
   get(i, s.time);
   get(i, s.depth);

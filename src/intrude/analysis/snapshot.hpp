@@ -14,11 +14,11 @@ namespace intrude {
 class World;
 
 struct ContactRecord {
-  std::uint32_t a = 0;     // particle id
-  std::int64_t b = 0;      // particle id if >= 0; otherwise -(body index + 1): wall or rod
-  Vec3 point;              // contact point, m
-  double normal_force = 0; // |F_n|, N (the normal component of the contact force)
-  Vec3 tangential_force;   // N, on particle a
+  std::uint32_t a = 0;      // particle id
+  std::int64_t b = 0;       // particle id if >= 0; otherwise -(body index + 1): wall or rod
+  Vec3 point;               // contact point, m
+  double normal_force = 0;  // |F_n|, N (the normal component of the contact force)
+  Vec3 tangential_force;    // N, on particle a
 };
 
 struct RodGeometry {

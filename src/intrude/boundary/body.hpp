@@ -22,10 +22,10 @@ struct Body {
   std::string name;
   Shape shape;
   std::uint32_t material = 0;
-  Vec3 velocity;       // prescribed translation velocity, m/s
-  Vec3 reference;      // the shape's position (plane point, rod centre); torques are about it, m
-  Vec3 force;          // force of the particles on the body, N
-  Vec3 torque;         // torque of the particles about `reference`, N m
+  Vec3 velocity;   // prescribed translation velocity, m/s
+  Vec3 reference;  // the shape's position (plane point, rod centre); torques are about it, m
+  Vec3 force;      // force of the particles on the body, N
+  Vec3 torque;     // torque of the particles about `reference`, N m
   double moved_since_build = 0.0;  // distance travelled since the last neighbour rebuild, m
 
   // What a grain's contact needs of the body at the grain's centre x: the signed distance and

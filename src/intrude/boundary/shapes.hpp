@@ -56,7 +56,7 @@ struct Cylinder {
     const Vec3 d = x - center;
     const double rho = std::sqrt(d.y * d.y + d.z * d.z);
     const double ax = std::fabs(d.x) - half_length;  // > 0 beyond an end cap
-    const double rad = rho - radius;                  // > 0 outside the mantle
+    const double rad = rho - radius;                 // > 0 outside the mantle
     const double sx = d.x >= 0 ? 1.0 : -1.0;
     if (ax > 0.0 && rad > 0.0) {
       // Rim edge: closest point on the circle at the end of the mantle.

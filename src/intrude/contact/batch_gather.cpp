@@ -10,7 +10,8 @@
 #include <cstring>
 #include <type_traits>
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
 #define INTRUDE_GATHER_AVX512 1
 // GCC 12's AVX-512 headers initialise their undefined vectors from themselves.
 #pragma GCC diagnostic push
@@ -36,14 +37,11 @@ void gather8_scalar(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
 }
 
 // One candidate of split_candidates.
-[[gnu::always_inline]] inline void split_one(std::uint32_t k, std::uint32_t ahead,
-                                             std::uint32_t k_last, const std::uint32_t* owner,
-                                             const std::uint32_t* partner,
-                                             const GrainShape* shape, const GrainMotion* motion,
-                                             const Vec3* spring, std::uint8_t* touched,
-                                             std::uint32_t* touching, std::uint32_t& nt,
-                                             std::uint32_t* apart, std::uint32_t& na,
-                                             std::uint32_t* separated, std::uint32_t& ns) {
+[[gnu::always_inline]] inline void split_one(
+    std::uint32_t k, std::uint32_t ahead, std::uint32_t k_last, const std::uint32_t* owner,
+    const std::uint32_t* partner, const GrainShape* shape, const GrainMotion* motion,
+    const Vec3* spring, std::uint8_t* touched, std::uint32_t* touching, std::uint32_t& nt,
+    std::uint32_t* apart, std::uint32_t& na, std::uint32_t* separated, std::uint32_t& ns) {
   // The partner records a chunk ahead are fetched now: close in memory but spread over more
   // streams than the hardware prefetcher follows.
   const std::uint32_t k_ahead = std::min(k + ahead, k_last);
@@ -127,7 +125,8 @@ INTRUDE_AVX512 inline __m256d one_spring(const Vec3* spring, std::uint32_t a) {
                               _mm_load_sd(&spring[a].z), 1);
 }
 INTRUDE_AVX512 inline __m512d two_springs(const Vec3* spring, std::uint32_t a, std::uint32_t c) {
-  return _mm512_insertf64x4(_mm512_castpd256_pd512(one_spring(spring, a)), one_spring(spring, c), 1);
+  return _mm512_insertf64x4(_mm512_castpd256_pd512(one_spring(spring, a)), one_spring(spring, c),
+                            1);
 }
 
 INTRUDE_AVX512 void gather8_avx512(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
@@ -185,9 +184,9 @@ INTRUDE_AVX512 void split_avx512(std::uint32_t kb, std::uint32_t ke, std::uint32
                                  std::uint32_t k_last, const std::uint32_t* owner,
                                  const std::uint32_t* partner, const GrainShape* shape,
                                  const GrainMotion* motion, const Vec3* spring,
-                                 std::uint8_t* touched, std::uint32_t* touching,
-                                 std::uint32_t& nt, std::uint32_t* apart, std::uint32_t& na,
-                                 std::uint32_t* separated, std::uint32_t& ns) {
+                                 std::uint8_t* touched, std::uint32_t* touching, std::uint32_t& nt,
+                                 std::uint32_t* apart, std::uint32_t& na, std::uint32_t* separated,
+                                 std::uint32_t& ns) {
   std::uint32_t k = kb;
   for (; k + 8 <= ke; k += 8) {
     for (std::uint32_t q = 0; q < 8; ++q) {
@@ -227,8 +226,8 @@ INTRUDE_AVX512 void split_avx512(std::uint32_t kb, std::uint32_t ke, std::uint32
       separated[ns++] = k + static_cast<std::uint32_t>(__builtin_ctz(sep));
   }
   for (; k < ke; ++k)
-    split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touched, touching, nt,
-              apart, na, separated, ns);
+    split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touched, touching, nt, apart,
+              na, separated, ns);
 }
 #endif
 
@@ -239,22 +238,21 @@ INTRUDE_AVX512 void split_avx512(std::uint32_t kb, std::uint32_t ke, std::uint32
 #endif
 
 void split_candidates(bool vector, std::uint32_t kb, std::uint32_t ke, std::uint32_t ahead,
-                      std::uint32_t k_last,
-                      const std::uint32_t* owner, const std::uint32_t* partner,
-                      const GrainShape* shape, const GrainMotion* motion, const Vec3* spring,
-                      std::uint8_t* touched, std::uint32_t* touching, std::uint32_t& nt,
-                      std::uint32_t* apart, std::uint32_t& na, std::uint32_t* separated,
-                      std::uint32_t& ns) {
+                      std::uint32_t k_last, const std::uint32_t* owner,
+                      const std::uint32_t* partner, const GrainShape* shape,
+                      const GrainMotion* motion, const Vec3* spring, std::uint8_t* touched,
+                      std::uint32_t* touching, std::uint32_t& nt, std::uint32_t* apart,
+                      std::uint32_t& na, std::uint32_t* separated, std::uint32_t& ns) {
 #ifdef INTRUDE_GATHER_AVX512
   if (vector && batch_gather8_available()) {
-    split_avx512(kb, ke, ahead, k_last, owner, partner, shape, motion, spring, touched,
-                 touching, nt, apart, na, separated, ns);
+    split_avx512(kb, ke, ahead, k_last, owner, partner, shape, motion, spring, touched, touching,
+                 nt, apart, na, separated, ns);
     return;
   }
 #endif
   for (std::uint32_t k = kb; k < ke; ++k)
-    split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touched, touching, nt,
-              apart, na, separated, ns);
+    split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touched, touching, nt, apart,
+              na, separated, ns);
 }
 
 bool batch_gather8_available() {

@@ -24,9 +24,9 @@ struct alignas(64) GrainMotion {
 
 // Lane s of `b` from pair k, one value at a time: geometry, velocities, masses, spring and the
 // bookkeeping indices (not the material lanes). What batch_gather8 does for eight pairs.
-inline void batch_gather1(HertzBatch& b, std::size_t s, std::uint32_t k,
-                          const std::uint32_t* owner, const std::uint32_t* partner,
-                          const GrainShape* shape, const GrainMotion* motion, const Vec3* spring) {
+inline void batch_gather1(HertzBatch& b, std::size_t s, std::uint32_t k, const std::uint32_t* owner,
+                          const std::uint32_t* partner, const GrainShape* shape,
+                          const GrainMotion* motion, const Vec3* spring) {
   const std::uint32_t i = owner[k], j = partner[k];
   const GrainShape& gi = shape[i];
   const GrainShape& gj = shape[j];
@@ -64,11 +64,10 @@ void batch_gather8(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
 // `ahead` pairs later (clamped to k_last) and those pairs' springs are prefetched. Eight pairs
 // at a time with AVX-512 when `vector` and batch_gather8_available().
 void split_candidates(bool vector, std::uint32_t kb, std::uint32_t ke, std::uint32_t ahead,
-                      std::uint32_t k_last,
-                      const std::uint32_t* owner, const std::uint32_t* partner,
-                      const GrainShape* shape, const GrainMotion* motion, const Vec3* spring,
-                      std::uint8_t* touched, std::uint32_t* touching, std::uint32_t& nt,
-                      std::uint32_t* apart, std::uint32_t& na, std::uint32_t* separated,
-                      std::uint32_t& ns);
+                      std::uint32_t k_last, const std::uint32_t* owner,
+                      const std::uint32_t* partner, const GrainShape* shape,
+                      const GrainMotion* motion, const Vec3* spring, std::uint8_t* touched,
+                      std::uint32_t* touching, std::uint32_t& nt, std::uint32_t* apart,
+                      std::uint32_t& na, std::uint32_t* separated, std::uint32_t& ns);
 
 }  // namespace intrude

@@ -12,7 +12,8 @@
 
 namespace intrude {
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
 #define INTRUDE_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define INTRUDE_SIMD_CLONES

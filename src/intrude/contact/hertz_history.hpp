@@ -23,12 +23,12 @@
 namespace intrude {
 
 struct ContactGeometry {
-  Vec3 normal;               // unit normal from j to i
-  double overlap = 0.0;      // delta_n > 0, m
-  double effective_radius;   // R*, m (Eq. A10)
-  double effective_mass;     // m*, kg (Eq. A11)
-  double lever_i;            // c_i = R_i - delta_n/2, m
-  double lever_j;            // c_j = R_j - delta_n/2 (unused when omega_j = 0)
+  Vec3 normal;              // unit normal from j to i
+  double overlap = 0.0;     // delta_n > 0, m
+  double effective_radius;  // R*, m (Eq. A10)
+  double effective_mass;    // m*, kg (Eq. A11)
+  double lever_i;           // c_i = R_i - delta_n/2, m
+  double lever_j;           // c_j = R_j - delta_n/2 (unused when omega_j = 0)
 };
 
 struct ContactKinematics {
@@ -38,10 +38,10 @@ struct ContactKinematics {
 };
 
 struct ContactForce {
-  Vec3 force_i;           // force on i (on j it is the opposite), N
-  Vec3 torque_i;          // N m
-  Vec3 torque_j;          // N m
-  double normal_force;    // signed F_n (positive = repulsive), N
+  Vec3 force_i;         // force on i (on j it is the opposite), N
+  Vec3 torque_i;        // N m
+  Vec3 torque_j;        // N m
+  double normal_force;  // signed F_n (positive = repulsive), N
 };
 
 // sqrt(5/6) * 2, the prefactor of gamma_n and gamma_t (Eqs. A2, A4).
@@ -57,9 +57,9 @@ inline constexpr double kDampingPrefactor = 1.8257418583505538;  // 2*sqrt(5/6)
 
   // Stiffness and damping coefficients.
   const double sqrt_rd = std::sqrt(g.effective_radius * g.overlap);
-  const double kn = 4.0 / 3.0 * p.effective_youngs * sqrt_rd;       // Eq. A1
-  const double sn = 2.0 * p.effective_youngs * sqrt_rd;              // Eq. A5
-  const double st = 8.0 * p.effective_shear * sqrt_rd;               // Eq. A6, k_t = S_t (A3)
+  const double kn = 4.0 / 3.0 * p.effective_youngs * sqrt_rd;  // Eq. A1
+  const double sn = 2.0 * p.effective_youngs * sqrt_rd;        // Eq. A5
+  const double st = 8.0 * p.effective_shear * sqrt_rd;         // Eq. A6, k_t = S_t (A3)
   const double gamma_n = -kDampingPrefactor * p.beta * std::sqrt(sn * g.effective_mass);  // A2
   const double gamma_t = -kDampingPrefactor * p.beta * std::sqrt(st * g.effective_mass);  // A4
 

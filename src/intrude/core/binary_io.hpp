@@ -23,7 +23,8 @@ void get(std::istream& i, T& v) {
 template <class T>
 void put_vec(std::ostream& o, const std::vector<T>& a) {
   put(o, static_cast<std::uint64_t>(a.size()));
-  o.write(reinterpret_cast<const char*>(a.data()), static_cast<std::streamsize>(a.size() * sizeof(T)));
+  o.write(reinterpret_cast<const char*>(a.data()),
+          static_cast<std::streamsize>(a.size() * sizeof(T)));
 }
 template <class T>
 void get_vec(std::istream& i, std::vector<T>& a) {

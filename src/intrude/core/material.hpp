@@ -10,8 +10,8 @@ namespace intrude {
 
 struct Material {
   std::string name;
-  double density = 1100.0;       // kg/m^3 (unused for walls and intruders)
-  double youngs_modulus = 5e6;   // Pa
+  double density = 1100.0;      // kg/m^3 (unused for walls and intruders)
+  double youngs_modulus = 5e6;  // Pa
   double poisson_ratio = 0.3;
 };
 
@@ -33,7 +33,7 @@ PairParams make_pair_params(const Material& a, const Material& b, double restitu
 // Symmetric table of pair parameters over all materials of a simulation.
 class MaterialTable {
  public:
-  std::uint32_t add(const Material& m);  // returns the material index
+  std::uint32_t add(const Material& m);               // returns the material index
   std::uint32_t find(const std::string& name) const;  // throws if unknown
   bool contains(const std::string& name) const;
   // Sets restitution and friction for a pair (both orders).

@@ -13,17 +13,17 @@ namespace intrude {
 inline constexpr double kSphereInertiaFactor = 0.4;
 
 struct Particles {
-  std::vector<Vec3> position;          // m
-  std::vector<Vec3> velocity;          // m/s
-  std::vector<Vec3> angular_velocity;  // rad/s
-  std::vector<Vec3> force;             // N, total (contacts + gravity) of the last force pass
-  std::vector<Vec3> torque;            // N m
-  std::vector<double> radius;          // m
-  std::vector<double> mass;            // kg
-  std::vector<double> inv_mass;        // 1/kg
-  std::vector<double> inv_inertia;     // 1/(kg m^2)
-  std::vector<std::uint32_t> material; // index into the MaterialTable
-  std::vector<std::uint32_t> id;       // stable identity, 0..N-1 at creation
+  std::vector<Vec3> position;           // m
+  std::vector<Vec3> velocity;           // m/s
+  std::vector<Vec3> angular_velocity;   // rad/s
+  std::vector<Vec3> force;              // N, total (contacts + gravity) of the last force pass
+  std::vector<Vec3> torque;             // N m
+  std::vector<double> radius;           // m
+  std::vector<double> mass;             // kg
+  std::vector<double> inv_mass;         // 1/kg
+  std::vector<double> inv_inertia;      // 1/(kg m^2)
+  std::vector<std::uint32_t> material;  // index into the MaterialTable
+  std::vector<std::uint32_t> id;        // stable identity, 0..N-1 at creation
 
   std::size_t size() const { return position.size(); }
 

@@ -2,13 +2,13 @@
 #include "intrude/io/config.hpp"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "intrude/core/version.hpp"
 #include "intrude/io/config_schema.hpp"
@@ -32,7 +32,8 @@ bool is_section(std::string_view name) {
     std::string names;
     for (const KeyDef& k : config_keys())
       if (k.section() == section) names += (names.empty() ? "" : ", ") + std::string(k.name());
-    fail(key, value, fmt::format("unknown key; the keys of [{}] are {} (docs/config.md)", section, names));
+    fail(key, value,
+         fmt::format("unknown key; the keys of [{}] are {} (docs/config.md)", section, names));
   }
   std::string sections;
   for (std::string_view s : config_sections())
@@ -43,7 +44,8 @@ bool is_section(std::string_view name) {
 // Every key in the TOML must be in the table, every section a table.
 void check_keys_known(const toml::table& t, const std::string& prefix) {
   for (const auto& [k, v] : t) {
-    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const std::string key =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     if (find_config_key(key)) continue;
     if (prefix.empty() && is_section(key)) {
       if (!v.is_table()) fail(key, describe(v), "must be a table: the section [" + key + "]");
@@ -74,8 +76,10 @@ json read_value(const KeyDef& k, const toml::node& n) {
   };
   const toml::array* a = n.as_array();
   switch (k.type) {
-    case KeyType::kNumber: return number(n);
-    case KeyType::kInteger: return integer(n);
+    case KeyType::kNumber:
+      return number(n);
+    case KeyType::kInteger:
+      return integer(n);
     case KeyType::kBoolean:
       if (!n.is_boolean()) bad_value(k, n);
       return n.value<bool>().value();
@@ -129,7 +133,8 @@ RunConfig resolve(const toml::table& root) {
 void apply_override(toml::table& root, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw ConfigError("config error: --set " + assignment + ": expected key=value, e.g. --set intruders.gap_over_d=3");
+    throw ConfigError("config error: --set " + assignment +
+                      ": expected key=value, e.g. --set intruders.gap_over_d=3");
   const std::string key = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
   const KeyDef* k = find_config_key(key);
@@ -142,7 +147,9 @@ void apply_override(toml::table& root, const std::string& assignment) {
   const std::string section(k->section());
   if (!root.contains(section)) root.insert(section, toml::table{});
   toml::table* t = root[section].as_table();
-  if (!t) fail(section, describe(*root[section].node()), "must be a table: the section [" + section + "]");
+  if (!t)
+    fail(section, describe(*root[section].node()),
+         "must be a table: the section [" + section + "]");
   const bool text_type = k->type == KeyType::kString || k->type == KeyType::kChoice;
   if (text_type && !text.starts_with('"') && !text.starts_with('\'')) {
     t->insert_or_assign(std::string(k->name()), text);
@@ -178,7 +185,8 @@ void put(toml::table& t, const std::string& key, const json& v) {
     t.insert_or_assign(key, v.get<bool>());
   } else if (v.is_number_float()) {
     t.insert_or_assign(key, v.get<double>());
-  } else if (v.is_number_integer() && (v.is_number_unsigned() ? v.get<std::uint64_t>() <= INT64_MAX : true)) {
+  } else if (v.is_number_integer() &&
+             (v.is_number_unsigned() ? v.get<std::uint64_t>() <= INT64_MAX : true)) {
     t.insert_or_assign(key, v.get<std::int64_t>());
   } else {
     fail(key, v.dump(), "cannot be read as a config value");

@@ -4,11 +4,10 @@
 // allowed; unknown keys are errors.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "intrude/scene/specs.hpp"
 

@@ -24,7 +24,7 @@ constexpr Interval kRestitution{.lo = 0.0, .hi = 1.0, .hi_open = false};
 constexpr Interval kPoisson{.lo = -1.0, .hi = 0.5};
 constexpr Interval kPackingFraction{.lo = 0.3, .hi = 0.66, .lo_open = false, .hi_open = false};
 
-constexpr std::string_view kShapes[] = {"square", "cylinder"};  // IntruderShape
+constexpr std::string_view kShapes[] = {"square", "cylinder"};   // IntruderShape
 constexpr std::string_view kBedMethods[] = {"pour", "deposit"};  // BedMethod
 
 bool monodisperse(const RunConfig& c) { return !c.particles.polydisperse(); }
@@ -42,213 +42,397 @@ constexpr FieldAccess kSnapshotDepths{
 
 const KeyDef kKeys[] = {
     // [particles]
-    {.key = "particles.diameter", .type = KeyType::kNumber, .unit = "m", .allowed = kPositive,
-     .help = "diameter of every grain, monodisperse", .flags = kBedKey,
-     .access = field<&RunConfig::particles, &ParticleSpec::diameter>(), .written = monodisperse,
+    {.key = "particles.diameter",
+     .type = KeyType::kNumber,
+     .unit = "m",
+     .allowed = kPositive,
+     .help = "diameter of every grain, monodisperse",
+     .flags = kBedKey,
+     .access = field<&RunConfig::particles, &ParticleSpec::diameter>(),
+     .written = monodisperse,
      .alternatives = {"particles.diameter_min", "particles.diameter_max"}},
-    {.key = "particles.diameter_min", .type = KeyType::kNumber, .unit = "m", .allowed = kPositive,
+    {.key = "particles.diameter_min",
+     .type = KeyType::kNumber,
+     .unit = "m",
+     .allowed = kPositive,
      .help = "with diameter_max: diameters uniformly distributed in [diameter_min, diameter_max]",
-     .flags = kBedKey, .access = field<&RunConfig::particles, &ParticleSpec::diameter_min>(),
-     .written = polydisperse, .default_text = "unset", .alternatives = {"particles.diameter"}},
-    {.key = "particles.diameter_max", .type = KeyType::kNumber, .unit = "m", .allowed = kPositive,
+     .flags = kBedKey,
+     .access = field<&RunConfig::particles, &ParticleSpec::diameter_min>(),
+     .written = polydisperse,
+     .default_text = "unset",
+     .alternatives = {"particles.diameter"}},
+    {.key = "particles.diameter_max",
+     .type = KeyType::kNumber,
+     .unit = "m",
+     .allowed = kPositive,
      .help = "largest diameter of the uniform distribution (with diameter_min)",
-     .flags = kBedKey, .access = field<&RunConfig::particles, &ParticleSpec::diameter_max>(),
-     .written = polydisperse, .default_text = "unset", .alternatives = {"particles.diameter"}},
-    {.key = "particles.density", .type = KeyType::kNumber, .unit = "kg/m^3", .allowed = kPositive,
-     .help = "density of the grains", .flags = kBedKey,
+     .flags = kBedKey,
+     .access = field<&RunConfig::particles, &ParticleSpec::diameter_max>(),
+     .written = polydisperse,
+     .default_text = "unset",
+     .alternatives = {"particles.diameter"}},
+    {.key = "particles.density",
+     .type = KeyType::kNumber,
+     .unit = "kg/m^3",
+     .allowed = kPositive,
+     .help = "density of the grains",
+     .flags = kBedKey,
      .access = field<&RunConfig::particles, &ParticleSpec::density>()},
-    {.key = "particles.youngs_modulus", .type = KeyType::kNumber, .unit = "Pa",
-     .allowed = kPositive, .help = "Young's modulus of the grains", .flags = kBedKey,
+    {.key = "particles.youngs_modulus",
+     .type = KeyType::kNumber,
+     .unit = "Pa",
+     .allowed = kPositive,
+     .help = "Young's modulus of the grains",
+     .flags = kBedKey,
      .access = field<&RunConfig::particles, &ParticleSpec::youngs_modulus>()},
-    {.key = "particles.poisson_ratio", .type = KeyType::kNumber, .unit = "", .allowed = kPoisson,
-     .help = "Poisson's ratio of the grains", .flags = kBedKey,
+    {.key = "particles.poisson_ratio",
+     .type = KeyType::kNumber,
+     .unit = "",
+     .allowed = kPoisson,
+     .help = "Poisson's ratio of the grains",
+     .flags = kBedKey,
      .access = field<&RunConfig::particles, &ParticleSpec::poisson_ratio>()},
-    {.key = "particles.restitution", .type = KeyType::kNumber, .unit = "",
-     .allowed = kRestitution, .help = "coefficient of restitution between grains",
-     .flags = kBedKey, .access = field<&RunConfig::particles, &ParticleSpec::restitution>()},
-    {.key = "particles.friction", .type = KeyType::kNumber, .unit = "", .allowed = kNonNegative,
-     .help = "sliding friction coefficient between grains", .flags = kBedKey,
+    {.key = "particles.restitution",
+     .type = KeyType::kNumber,
+     .unit = "",
+     .allowed = kRestitution,
+     .help = "coefficient of restitution between grains",
+     .flags = kBedKey,
+     .access = field<&RunConfig::particles, &ParticleSpec::restitution>()},
+    {.key = "particles.friction",
+     .type = KeyType::kNumber,
+     .unit = "",
+     .allowed = kNonNegative,
+     .help = "sliding friction coefficient between grains",
+     .flags = kBedKey,
      .access = field<&RunConfig::particles, &ParticleSpec::friction>()},
 
     // [container]
-    {.key = "container.size", .type = KeyType::kNumberPair, .unit = "m", .allowed = kPositive,
-     .help = "inner size [x, y] of the box", .flags = kBedKey,
+    {.key = "container.size",
+     .type = KeyType::kNumberPair,
+     .unit = "m",
+     .allowed = kPositive,
+     .help = "inner size [x, y] of the box",
+     .flags = kBedKey,
      .access = pair_field<&RunConfig::container, &ContainerSpec::size_x, &ContainerSpec::size_y>()},
-    {.key = "container.fill_height", .type = KeyType::kNumber, .unit = "m", .allowed = kPositive,
+    {.key = "container.fill_height",
+     .type = KeyType::kNumber,
+     .unit = "m",
+     .allowed = kPositive,
      .help = "height the grains fill (sets the particle count, bed.particle_count)",
-     .flags = kBedKey, .access = field<&RunConfig::container, &ContainerSpec::fill_height>()},
+     .flags = kBedKey,
+     .access = field<&RunConfig::container, &ContainerSpec::fill_height>()},
 
     // [walls]
-    {.key = "walls.youngs_modulus", .type = KeyType::kNumber, .unit = "Pa",
-     .allowed = kPositive, .help = "Young's modulus of the floor and side walls", .flags = kBedKey,
+    {.key = "walls.youngs_modulus",
+     .type = KeyType::kNumber,
+     .unit = "Pa",
+     .allowed = kPositive,
+     .help = "Young's modulus of the floor and side walls",
+     .flags = kBedKey,
      .access = field<&RunConfig::walls, &SurfaceMaterialSpec::youngs_modulus>(),
      .same_as = "particles.youngs_modulus"},
-    {.key = "walls.poisson_ratio", .type = KeyType::kNumber, .unit = "", .allowed = kPoisson,
-     .help = "Poisson's ratio of the floor and side walls", .flags = kBedKey,
+    {.key = "walls.poisson_ratio",
+     .type = KeyType::kNumber,
+     .unit = "",
+     .allowed = kPoisson,
+     .help = "Poisson's ratio of the floor and side walls",
+     .flags = kBedKey,
      .access = field<&RunConfig::walls, &SurfaceMaterialSpec::poisson_ratio>(),
      .same_as = "particles.poisson_ratio"},
-    {.key = "walls.restitution", .type = KeyType::kNumber, .unit = "",
-     .allowed = kRestitution, .help = "coefficient of restitution of grains on the floor and side walls",
-     .flags = kBedKey, .access = field<&RunConfig::walls, &SurfaceMaterialSpec::restitution>(),
+    {.key = "walls.restitution",
+     .type = KeyType::kNumber,
+     .unit = "",
+     .allowed = kRestitution,
+     .help = "coefficient of restitution of grains on the floor and side walls",
+     .flags = kBedKey,
+     .access = field<&RunConfig::walls, &SurfaceMaterialSpec::restitution>(),
      .same_as = "particles.restitution"},
-    {.key = "walls.friction", .type = KeyType::kNumber, .unit = "", .allowed = kNonNegative,
-     .help = "sliding friction coefficient of grains on the floor and side walls", .flags = kBedKey,
+    {.key = "walls.friction",
+     .type = KeyType::kNumber,
+     .unit = "",
+     .allowed = kNonNegative,
+     .help = "sliding friction coefficient of grains on the floor and side walls",
+     .flags = kBedKey,
      .access = field<&RunConfig::walls, &SurfaceMaterialSpec::friction>(),
      .same_as = "particles.friction"},
 
     // [intruders]
-    {.key = "intruders.shape", .type = KeyType::kChoice, .unit = "", .choices = kShapes,
+    {.key = "intruders.shape",
+     .type = KeyType::kChoice,
+     .unit = "",
+     .choices = kShapes,
      .help = "cross-section of the two rods",
      .access = field<&RunConfig::intruders, &IntruderSpec::shape>()},
-    {.key = "intruders.width", .type = KeyType::kNumber, .unit = "m", .allowed = kPositive,
+    {.key = "intruders.width",
+     .type = KeyType::kNumber,
+     .unit = "m",
+     .allowed = kPositive,
      .help = "side of the square or diameter of the cylinder",
      .access = field<&RunConfig::intruders, &IntruderSpec::width>()},
-    {.key = "intruders.length", .type = KeyType::kNumber, .unit = "m", .allowed = kPositive,
+    {.key = "intruders.length",
+     .type = KeyType::kNumber,
+     .unit = "m",
+     .allowed = kPositive,
      .help = "length of the rods along x",
      .access = field<&RunConfig::intruders, &IntruderSpec::length>()},
-    {.key = "intruders.gap", .type = KeyType::kNumber, .unit = "m", .allowed = kNonNegative,
+    {.key = "intruders.gap",
+     .type = KeyType::kNumber,
+     .unit = "m",
+     .allowed = kNonNegative,
      .help = "edge-to-edge distance of the rods along y",
      .access = field<&RunConfig::intruders, &IntruderSpec::gap>(),
-     .derive = [](RunConfig& c, const GivenKeys&) {
-       c.intruders.gap = c.intruders.gap_over_d * c.particles.mean_diameter();
-     },
-     .default_text = "intruders.gap_over_d × d", .alternatives = {"intruders.gap_over_d"}},
-    {.key = "intruders.gap_over_d", .type = KeyType::kNumber, .unit = "d",
-     .allowed = kNonNegative, .help = "the gap in mean particle diameters", .flags = kRedundant,
+     .derive =
+         [](RunConfig& c, const GivenKeys&) {
+           c.intruders.gap = c.intruders.gap_over_d * c.particles.mean_diameter();
+         },
+     .default_text = "intruders.gap_over_d × d",
+     .alternatives = {"intruders.gap_over_d"}},
+    {.key = "intruders.gap_over_d",
+     .type = KeyType::kNumber,
+     .unit = "d",
+     .allowed = kNonNegative,
+     .help = "the gap in mean particle diameters",
+     .flags = kRedundant,
      .access = field<&RunConfig::intruders, &IntruderSpec::gap_over_d>(),
-     .derive = [](RunConfig& c, const GivenKeys& given) {
-       if (given("intruders.gap"))
-         c.intruders.gap_over_d = c.intruders.gap / c.particles.mean_diameter();
-     },
-     .default_text = "3, or intruders.gap / d", .alternatives = {"intruders.gap"}},
-    {.key = "intruders.speed", .type = KeyType::kNumber, .unit = "m/s", .allowed = kPositive,
+     .derive =
+         [](RunConfig& c, const GivenKeys& given) {
+           if (given("intruders.gap"))
+             c.intruders.gap_over_d = c.intruders.gap / c.particles.mean_diameter();
+         },
+     .default_text = "3, or intruders.gap / d",
+     .alternatives = {"intruders.gap"}},
+    {.key = "intruders.speed",
+     .type = KeyType::kNumber,
+     .unit = "m/s",
+     .allowed = kPositive,
      .help = "speed of the rods, downwards",
      .access = field<&RunConfig::intruders, &IntruderSpec::speed>()},
-    {.key = "intruders.depth", .type = KeyType::kNumber, .unit = "m", .allowed = kPositive,
+    {.key = "intruders.depth",
+     .type = KeyType::kNumber,
+     .unit = "m",
+     .allowed = kPositive,
      .help = "final depth of the rods' bottom below the free surface",
      .access = field<&RunConfig::intruders, &IntruderSpec::depth>()},
-    {.key = "intruders.start_clearance", .type = KeyType::kNumber, .unit = "m",
+    {.key = "intruders.start_clearance",
+     .type = KeyType::kNumber,
+     .unit = "m",
      .allowed = kNonNegative,
      .help = "distance from the highest grain under the rods to their bottom at the start",
      .access = field<&RunConfig::intruders, &IntruderSpec::start_clearance>()},
-    {.key = "intruders.youngs_modulus", .type = KeyType::kNumber, .unit = "Pa",
-     .allowed = kPositive, .help = "Young's modulus of the rods", .flags = 0,
-     .access = field<&RunConfig::intruders, &IntruderSpec::material, &SurfaceMaterialSpec::youngs_modulus>(),
+    {.key = "intruders.youngs_modulus",
+     .type = KeyType::kNumber,
+     .unit = "Pa",
+     .allowed = kPositive,
+     .help = "Young's modulus of the rods",
+     .flags = 0,
+     .access = field<&RunConfig::intruders, &IntruderSpec::material,
+                     &SurfaceMaterialSpec::youngs_modulus>(),
      .same_as = "particles.youngs_modulus"},
-    {.key = "intruders.poisson_ratio", .type = KeyType::kNumber, .unit = "", .allowed = kPoisson,
-     .help = "Poisson's ratio of the rods", .flags = 0,
-     .access = field<&RunConfig::intruders, &IntruderSpec::material, &SurfaceMaterialSpec::poisson_ratio>(),
+    {.key = "intruders.poisson_ratio",
+     .type = KeyType::kNumber,
+     .unit = "",
+     .allowed = kPoisson,
+     .help = "Poisson's ratio of the rods",
+     .flags = 0,
+     .access = field<&RunConfig::intruders, &IntruderSpec::material,
+                     &SurfaceMaterialSpec::poisson_ratio>(),
      .same_as = "particles.poisson_ratio"},
-    {.key = "intruders.restitution", .type = KeyType::kNumber, .unit = "",
-     .allowed = kRestitution, .help = "coefficient of restitution of grains on the rods",
-     .flags = 0, .access = field<&RunConfig::intruders, &IntruderSpec::material, &SurfaceMaterialSpec::restitution>(),
+    {.key = "intruders.restitution",
+     .type = KeyType::kNumber,
+     .unit = "",
+     .allowed = kRestitution,
+     .help = "coefficient of restitution of grains on the rods",
+     .flags = 0,
+     .access =
+         field<&RunConfig::intruders, &IntruderSpec::material, &SurfaceMaterialSpec::restitution>(),
      .same_as = "particles.restitution"},
-    {.key = "intruders.friction", .type = KeyType::kNumber, .unit = "", .allowed = kNonNegative,
-     .help = "sliding friction coefficient of grains on the rods", .flags = 0,
-     .access = field<&RunConfig::intruders, &IntruderSpec::material, &SurfaceMaterialSpec::friction>(),
+    {.key = "intruders.friction",
+     .type = KeyType::kNumber,
+     .unit = "",
+     .allowed = kNonNegative,
+     .help = "sliding friction coefficient of grains on the rods",
+     .flags = 0,
+     .access =
+         field<&RunConfig::intruders, &IntruderSpec::material, &SurfaceMaterialSpec::friction>(),
      .same_as = "particles.friction"},
 
     // [bed]
-    {.key = "bed.seed", .type = KeyType::kInteger, .unit = "", .allowed = kNonNegative,
-     .help = "seed of the random insertion", .flags = kBedKey,
+    {.key = "bed.seed",
+     .type = KeyType::kInteger,
+     .unit = "",
+     .allowed = kNonNegative,
+     .help = "seed of the random insertion",
+     .flags = kBedKey,
      .access = field<&RunConfig::bed, &BedSpec::seed>()},
-    {.key = "bed.method", .type = KeyType::kChoice, .unit = "", .choices = kBedMethods,
+    {.key = "bed.method",
+     .type = KeyType::kChoice,
+     .unit = "",
+     .choices = kBedMethods,
      .help = "pour from a loose random column, or deposit grain by grain, docs/physics.md 7.2a",
-     .flags = kBedKey, .access = field<&RunConfig::bed, &BedSpec::method>(), .written = deposited},
-    {.key = "bed.packing_fraction", .type = KeyType::kNumber, .unit = "",
+     .flags = kBedKey,
+     .access = field<&RunConfig::bed, &BedSpec::method>(),
+     .written = deposited},
+    {.key = "bed.packing_fraction",
+     .type = KeyType::kNumber,
+     .unit = "",
      .allowed = {.lo = 0.3, .hi = 0.66, .lo_open = false, .hi_open = false, .or_zero = true},
      .help = "target of a densified bed, poured with bed.densify_friction; 0: a plain pour",
-     .flags = kBedKey, .access = field<&RunConfig::bed, &BedSpec::packing_fraction>()},
-    {.key = "bed.pour_packing_fraction", .type = KeyType::kNumber, .unit = "",
+     .flags = kBedKey,
+     .access = field<&RunConfig::bed, &BedSpec::packing_fraction>()},
+    {.key = "bed.pour_packing_fraction",
+     .type = KeyType::kNumber,
+     .unit = "",
      .allowed = kPackingFraction,
-     .help = "packing fraction a plain pour reaches: sets the particle count", .flags = kBedKey,
+     .help = "packing fraction a plain pour reaches: sets the particle count",
+     .flags = kBedKey,
      .access = field<&RunConfig::bed, &BedSpec::pour_packing_fraction>()},
-    {.key = "bed.particle_count", .type = KeyType::kInteger, .unit = "",
+    {.key = "bed.particle_count",
+     .type = KeyType::kInteger,
+     .unit = "",
      .allowed = {.lo = 0.0, .hi = 1e8, .lo_open = false, .hi_open = false},
      .help = "number of grains; 0: from the fill height and the packing fraction",
-     .flags = kBedKey, .access = field<&RunConfig::bed, &BedSpec::particle_count>()},
-    {.key = "bed.insertion_packing_fraction", .type = KeyType::kNumber, .unit = "",
+     .flags = kBedKey,
+     .access = field<&RunConfig::bed, &BedSpec::particle_count>()},
+    {.key = "bed.insertion_packing_fraction",
+     .type = KeyType::kNumber,
+     .unit = "",
      .allowed = {.lo = 0.0, .hi = 0.35, .hi_open = false},
      .help = "packing fraction of the random loose column the grains are inserted in",
-     .flags = kBedKey, .access = field<&RunConfig::bed, &BedSpec::insertion_packing_fraction>()},
-    {.key = "bed.compact_packing_fraction", .type = KeyType::kNumber, .unit = "",
+     .flags = kBedKey,
+     .access = field<&RunConfig::bed, &BedSpec::insertion_packing_fraction>()},
+    {.key = "bed.compact_packing_fraction",
+     .type = KeyType::kNumber,
+     .unit = "",
      .allowed = {.lo = 0.0, .hi = 0.58, .hi_open = false, .or_zero = true},
      .help = "compact the inserted column to this packing fraction first, without overlaps, so "
              "that grains fall a short way; 0: off",
-     .flags = kBedKey, .access = field<&RunConfig::bed, &BedSpec::compact_packing_fraction>(),
+     .flags = kBedKey,
+     .access = field<&RunConfig::bed, &BedSpec::compact_packing_fraction>(),
      .written = compacted},
-    {.key = "bed.replicate", .type = KeyType::kIntegerPair, .unit = "",
+    {.key = "bed.replicate",
+     .type = KeyType::kIntegerPair,
+     .unit = "",
      .allowed = {.lo = 1.0, .hi = 64.0, .lo_open = false, .hi_open = false},
      .help = "tiles [x, y]: one periodic patch of container.size / replicate is poured and "
              "copied over the container, docs/physics.md 7.3a; [1, 1]: no replication",
      .flags = kBedKey,
      .access = pair_field<&RunConfig::bed, &BedSpec::replicate_x, &BedSpec::replicate_y>(),
      .written = replicated},
-    {.key = "bed.replicate_settle_time", .type = KeyType::kNumber, .unit = "s",
-     .allowed = kNonNegative, .help = "least time the copies of a replicated bed settle",
-     .flags = kBedKey, .access = field<&RunConfig::bed, &BedSpec::replicate_settle_time>(),
+    {.key = "bed.replicate_settle_time",
+     .type = KeyType::kNumber,
+     .unit = "s",
+     .allowed = kNonNegative,
+     .help = "least time the copies of a replicated bed settle",
+     .flags = kBedKey,
+     .access = field<&RunConfig::bed, &BedSpec::replicate_settle_time>(),
      .written = replicated},
-    {.key = "bed.settle_energy_ratio", .type = KeyType::kNumber, .unit = "",
+    {.key = "bed.settle_energy_ratio",
+     .type = KeyType::kNumber,
+     .unit = "",
      .allowed = kPositive,
      .help = "settled when the mean kinetic energy per grain is below this times m g d",
-     .flags = kBedKey, .access = field<&RunConfig::bed, &BedSpec::settle_energy_ratio>()},
-    {.key = "bed.settle_check_interval", .type = KeyType::kNumber, .unit = "s",
-     .allowed = kPositive, .help = "simulated time between checks of the settling criterion",
-     .flags = kBedKey, .access = field<&RunConfig::bed, &BedSpec::settle_check_interval>()},
-    {.key = "bed.max_settle_time", .type = KeyType::kNumber, .unit = "s", .allowed = kPositive,
+     .flags = kBedKey,
+     .access = field<&RunConfig::bed, &BedSpec::settle_energy_ratio>()},
+    {.key = "bed.settle_check_interval",
+     .type = KeyType::kNumber,
+     .unit = "s",
+     .allowed = kPositive,
+     .help = "simulated time between checks of the settling criterion",
+     .flags = kBedKey,
+     .access = field<&RunConfig::bed, &BedSpec::settle_check_interval>()},
+    {.key = "bed.max_settle_time",
+     .type = KeyType::kNumber,
+     .unit = "s",
+     .allowed = kPositive,
      .help = "simulated time of a settling phase beyond which preparation fails",
-     .flags = kBedKey, .access = field<&RunConfig::bed, &BedSpec::max_settle_time>()},
-    {.key = "bed.densify_friction", .type = KeyType::kNumber, .unit = "",
+     .flags = kBedKey,
+     .access = field<&RunConfig::bed, &BedSpec::max_settle_time>()},
+    {.key = "bed.densify_friction",
+     .type = KeyType::kNumber,
+     .unit = "",
      .allowed = kNonNegative,
      .help = "grain and wall friction while densifying to bed.packing_fraction",
-     .flags = kBedKey, .access = field<&RunConfig::bed, &BedSpec::densify_friction>(),
-     .derive = [](RunConfig& c, const GivenKeys&) {
-       if (c.bed.packing_fraction > 0.0)
-         c.bed.densify_friction = densify_friction_for(c.bed.packing_fraction);
-     },
+     .flags = kBedKey,
+     .access = field<&RunConfig::bed, &BedSpec::densify_friction>(),
+     .derive =
+         [](RunConfig& c, const GivenKeys&) {
+           if (c.bed.packing_fraction > 0.0)
+             c.bed.densify_friction = densify_friction_for(c.bed.packing_fraction);
+         },
      .default_text = "from bed.packing_fraction if > 0 (docs/physics.md 7.4), else 0.1"},
-    {.key = "bed.wall_margin_over_d", .type = KeyType::kNumber, .unit = "d",
+    {.key = "bed.wall_margin_over_d",
+     .type = KeyType::kNumber,
+     .unit = "d",
      .allowed = kNonNegative,
      .help = "the packing fraction is measured this far from the walls and the free surface",
      .access = field<&RunConfig::bed, &BedSpec::wall_margin_over_d>()},
-    {.key = "bed.cache", .type = KeyType::kBoolean, .unit = "",
-     .help = "keep settled beds in bed.cache_dir and load them from there", .flags = kEnvironment,
+    {.key = "bed.cache",
+     .type = KeyType::kBoolean,
+     .unit = "",
+     .help = "keep settled beds in bed.cache_dir and load them from there",
+     .flags = kEnvironment,
      .access = field<&RunConfig::bed, &BedSpec::cache>()},
-    {.key = "bed.cache_dir", .type = KeyType::kString, .unit = "",
+    {.key = "bed.cache_dir",
+     .type = KeyType::kString,
+     .unit = "",
      .help = "directory of cached beds; \"\": $XDG_CACHE_HOME/intrude/beds or "
              "~/.cache/intrude/beds",
-     .flags = kEnvironment, .access = field<&RunConfig::bed, &BedSpec::cache_dir>()},
+     .flags = kEnvironment,
+     .access = field<&RunConfig::bed, &BedSpec::cache_dir>()},
 
     // [run]
-    {.key = "run.timestep", .type = KeyType::kNumber, .unit = "s", .allowed = kPositive,
-     .help = "time step (velocity Verlet)", .flags = kBedKey,
+    {.key = "run.timestep",
+     .type = KeyType::kNumber,
+     .unit = "s",
+     .allowed = kPositive,
+     .help = "time step (velocity Verlet)",
+     .flags = kBedKey,
      .access = field<&RunConfig::run, &RunSpec::timestep>()},
-    {.key = "run.threads", .type = KeyType::kInteger, .unit = "",
+    {.key = "run.threads",
+     .type = KeyType::kInteger,
+     .unit = "",
      .allowed = {.lo = 0.0, .hi = 1024.0, .lo_open = false, .hi_open = false},
      .help = "OpenMP threads; 0: all cores; results are the same for any count",
-     .flags = kEnvironment, .access = field<&RunConfig::run, &RunSpec::threads>()},
-    {.key = "run.output_every", .type = KeyType::kInteger, .unit = "",
+     .flags = kEnvironment,
+     .access = field<&RunConfig::run, &RunSpec::threads>()},
+    {.key = "run.output_every",
+     .type = KeyType::kInteger,
+     .unit = "",
      .allowed = {.lo = 1.0, .hi = 1e8, .lo_open = false, .hi_open = false},
      .help = "steps between rows of force.csv",
      .access = field<&RunConfig::run, &RunSpec::output_every>()},
-    {.key = "run.skin_over_d", .type = KeyType::kNumber, .unit = "d_min",
+    {.key = "run.skin_over_d",
+     .type = KeyType::kNumber,
+     .unit = "d_min",
      .allowed = {.lo = 0.0, .hi = 2.0, .hi_open = false},
      .help = "Verlet skin of the neighbour lists in smallest particle diameters",
-     .flags = kBedKey, .access = field<&RunConfig::run, &RunSpec::skin_over_d>()},
-    {.key = "run.max_timestep_fraction", .type = KeyType::kNumber, .unit = "",
+     .flags = kBedKey,
+     .access = field<&RunConfig::run, &RunSpec::skin_over_d>()},
+    {.key = "run.max_timestep_fraction",
+     .type = KeyType::kNumber,
+     .unit = "",
      .allowed = {.lo = 0.0, .hi = 1.0, .hi_open = false},
      .help = "largest run.timestep allowed, as a fraction of the Rayleigh time of the smallest "
              "grain",
      .access = field<&RunConfig::run, &RunSpec::max_timestep_fraction>()},
-    {.key = "run.checkpoint_interval", .type = KeyType::kNumber, .unit = "s",
-     .allowed = kNonNegative, .help = "wall time between checkpoints; 0: none",
-     .flags = kEnvironment, .access = field<&RunConfig::run, &RunSpec::checkpoint_interval>()},
+    {.key = "run.checkpoint_interval",
+     .type = KeyType::kNumber,
+     .unit = "s",
+     .allowed = kNonNegative,
+     .help = "wall time between checkpoints; 0: none",
+     .flags = kEnvironment,
+     .access = field<&RunConfig::run, &RunSpec::checkpoint_interval>()},
 
     // [output]
-    {.key = "output.snapshots", .type = KeyType::kBoolean, .unit = "",
+    {.key = "output.snapshots",
+     .type = KeyType::kBoolean,
+     .unit = "",
      .help = "write the bed at rest and at each snapshot depth to snapshots/",
      .access = field<&RunConfig::output, &OutputSpec::snapshots>()},
-    {.key = "output.snapshot_depths", .type = KeyType::kNumberList, .unit = "m",
+    {.key = "output.snapshot_depths",
+     .type = KeyType::kNumberList,
+     .unit = "m",
      .allowed = kNonNegative,
      .help = "depths of the rods' bottom below the free surface at which snapshots are taken; "
              "sorted on reading",
@@ -292,8 +476,8 @@ const KeyRelation kRelations[] = {
      [](const RunConfig& c, const GivenKeys& given) {
        const IntruderSpec& in = c.intruders;
        const double d = c.particles.mean_diameter();
-       if (given("intruders.gap") && given("intruders.gap_over_d") &&
-           in.gap != in.gap_over_d * d && in.gap_over_d != in.gap / d)
+       if (given("intruders.gap") && given("intruders.gap_over_d") && in.gap != in.gap_over_d * d &&
+           in.gap_over_d != in.gap / d)
          fail("intruders.gap", num(in.gap),
               fmt::format("give either intruders.gap (m) or intruders.gap_over_d, not both "
                           "(intruders.gap_over_d = {} is {} m)",
@@ -303,8 +487,7 @@ const KeyRelation kRelations[] = {
      [](const RunConfig& c, const GivenKeys&) {
        if (c.intruders.length >= c.container.size_x)
          fail("intruders.length", num(c.intruders.length),
-              fmt::format("must be shorter than the container along x ({} m)",
-                          c.container.size_x));
+              fmt::format("must be shorter than the container along x ({} m)", c.container.size_x));
      }},
     {"intruders.gap_over_d", "gap + 2 × intruders.width < container.size[1]",
      [](const RunConfig& c, const GivenKeys& given) {
@@ -352,8 +535,9 @@ const KeyRelation kRelations[] = {
      }},
     // A period must exceed twice the interaction range (~2.5 d); 5 d also keeps the patch wider
     // than the correlations of a random packing.
-    {"bed.replicate", "leaves patches (container.size / replicate) at least 5 largest particle "
-                      "diameters wide",
+    {"bed.replicate",
+     "leaves patches (container.size / replicate) at least 5 largest particle "
+     "diameters wide",
      [](const RunConfig& c, const GivenKeys&) {
        const BedSpec& b = c.bed;
        const ContainerSpec& box = c.container;
@@ -388,14 +572,22 @@ const KeyRelation kRelations[] = {
 
 std::string type_name(KeyType t) {
   switch (t) {
-    case KeyType::kNumber: return "number";
-    case KeyType::kInteger: return "integer";
-    case KeyType::kBoolean: return "boolean";
-    case KeyType::kString: return "string";
-    case KeyType::kChoice: return "choice";
-    case KeyType::kNumberPair: return "[number, number]";
-    case KeyType::kIntegerPair: return "[integer, integer]";
-    case KeyType::kNumberList: return "[number, ...]";
+    case KeyType::kNumber:
+      return "number";
+    case KeyType::kInteger:
+      return "integer";
+    case KeyType::kBoolean:
+      return "boolean";
+    case KeyType::kString:
+      return "string";
+    case KeyType::kChoice:
+      return "choice";
+    case KeyType::kNumberPair:
+      return "[number, number]";
+    case KeyType::kIntegerPair:
+      return "[integer, integer]";
+    case KeyType::kNumberList:
+      return "[number, ...]";
   }
   return "";
 }
@@ -405,16 +597,22 @@ bool integer_type(KeyType t) { return t == KeyType::kInteger || t == KeyType::kI
 // The allowed values alone: "> 0", "\"pour\" or \"deposit\"", "" for any.
 std::string allowed_values(const KeyDef& k) {
   switch (k.type) {
-    case KeyType::kBoolean: return "true or false";
-    case KeyType::kString: return "";
+    case KeyType::kBoolean:
+      return "true or false";
+    case KeyType::kString:
+      return "";
     case KeyType::kChoice: {
       std::string s;
       for (std::size_t i = 0; i < k.choices.size(); ++i)
-        s += fmt::format("{}\"{}\"", i == 0 ? "" : i + 1 == k.choices.size() ? " or " : ", ",
+        s += fmt::format("{}\"{}\"",
+                         i == 0                      ? ""
+                         : i + 1 == k.choices.size() ? " or "
+                                                     : ", ",
                          k.choices[i]);
       return s;
     }
-    default: return k.allowed.text(integer_type(k.type), "");
+    default:
+      return k.allowed.text(integer_type(k.type), "");
   }
 }
 
@@ -450,7 +648,8 @@ void KeyDef::assign(RunConfig& c, const json& v) const {
   if (type != KeyType::kChoice) return access.set(c, v);
   const auto word = v.get<std::string>();
   const auto it = std::find(choices.begin(), choices.end(), word);
-  if (it == choices.end()) throw ConfigError(fmt::format("config error: {} = \"{}\": not one of the choices", key, word));
+  if (it == choices.end())
+    throw ConfigError(fmt::format("config error: {} = \"{}\": not one of the choices", key, word));
   access.set(c, static_cast<std::size_t>(it - choices.begin()));
 }
 
@@ -458,15 +657,21 @@ std::string KeyDef::rule() const {
   const bool whole = integer_type(type);
   const std::string each = allowed_values(*this).empty() ? "" : ", each " + allowed_values(*this);
   switch (type) {
-    case KeyType::kNumber: return allowed.text(false, "a number");
-    case KeyType::kInteger: return allowed.text(true, "an integer");
-    case KeyType::kBoolean: return allowed_values(*this);
-    case KeyType::kString: return "a string";
-    case KeyType::kChoice: return allowed_values(*this);
+    case KeyType::kNumber:
+      return allowed.text(false, "a number");
+    case KeyType::kInteger:
+      return allowed.text(true, "an integer");
+    case KeyType::kBoolean:
+      return allowed_values(*this);
+    case KeyType::kString:
+      return "a string";
+    case KeyType::kChoice:
+      return allowed_values(*this);
     case KeyType::kNumberPair:
     case KeyType::kIntegerPair:
       return fmt::format("an array of two {} [x, y]{}", whole ? "integers" : "numbers", each);
-    case KeyType::kNumberList: return "an array of numbers" + each;
+    case KeyType::kNumberList:
+      return "an array of numbers" + each;
   }
   return "";
 }

@@ -7,21 +7,20 @@
 
 #include <array>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <string_view>
 #include <type_traits>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "intrude/scene/specs.hpp"
 
 namespace intrude {
 
 enum class KeyType {
-  kNumber,       // a double (TOML integers are accepted)
-  kInteger,      // a whole number
+  kNumber,   // a double (TOML integers are accepted)
+  kInteger,  // a whole number
   kBoolean,
   kString,
   kChoice,       // one of KeyDef::choices, stored as the enum whose values are their indices
@@ -82,9 +81,9 @@ struct FieldAccess {
 // field<&RunConfig::particles, &ParticleSpec::diameter>().
 template <auto... Path>
 constexpr FieldAccess field() {
-  return {[](const RunConfig& c) -> nlohmann::json { return (c .* ... .* Path); },
+  return {[](const RunConfig& c) -> nlohmann::json { return (c.*....*Path); },
           [](RunConfig& c, const nlohmann::json& v) {
-            auto& f = (c .* ... .* Path);
+            auto& f = (c.*....*Path);
             f = v.get<std::remove_cvref_t<decltype(f)>>();
           }};
 }
@@ -92,7 +91,9 @@ constexpr FieldAccess field() {
 // Two fields of one section as a pair [x, y].
 template <auto Section, auto X, auto Y>
 constexpr FieldAccess pair_field() {
-  return {[](const RunConfig& c) -> nlohmann::json { return {(c.*Section).*X, (c.*Section).*Y}; },
+  return {[](const RunConfig& c) -> nlohmann::json {
+            return {(c.*Section).*X, (c.*Section).*Y};
+          },
           [](RunConfig& c, const nlohmann::json& v) {
             using T = std::remove_cvref_t<decltype((c.*Section).*X)>;
             (c.*Section).*X = v.at(0).get<T>();
@@ -103,7 +104,7 @@ constexpr FieldAccess pair_field() {
 struct KeyDef {
   std::string_view key;  // "section.name"
   KeyType type;
-  std::string_view unit;  // SI; "d": mean particle diameters; "" dimensionless
+  std::string_view unit;    // SI; "d": mean particle diameters; "" dimensionless
   Interval allowed = kAny;  // numbers and integers, each element of pairs and lists
   std::span<const std::string_view> choices = {};  // kChoice: the words, enum order
   std::string_view help;
@@ -143,7 +144,7 @@ struct KeyRelation {
 std::span<const KeyDef> config_keys();
 std::span<const KeyRelation> config_relations();
 const KeyDef* find_config_key(std::string_view key);  // nullptr if none
-std::vector<std::string_view> config_sections();       // in table order
+std::vector<std::string_view> config_sections();      // in table order
 
 // A resolved value as config.toml writes it (numbers in their shortest round-trip form).
 std::string toml_value_text(const nlohmann::json& v);

@@ -21,8 +21,8 @@ void ProgressPrinter::operator()(const Progress& p) {
   if (p.energy_ratio > 0.0) where += fmt::format("  KE/(N m g d) {:.2e}", p.energy_ratio);
   const bool tty = isatty(fileno(stderr));
   fmt::print(stderr, "{}{:8s} {}  {:5.1f} %  ETA {:6.0f} s  {:.3g} particle-steps/s{}",
-             tty ? "\r" : "", p.phase, where, 100.0 * p.fraction, eta,
-             p.particle_steps_per_second, tty ? "   " : "\n");
+             tty ? "\r" : "", p.phase, where, 100.0 * p.fraction, eta, p.particle_steps_per_second,
+             tty ? "   " : "\n");
   std::fflush(stderr);
   printed_ = true;
 }

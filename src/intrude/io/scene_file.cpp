@@ -21,8 +21,7 @@ Vec3 read_vec3(Reader& r, const std::string& key, Vec3 fallback, bool required =
     return fallback;
   }
   const toml::array* a = n->as_array();
-  if (!a || a->size() != 3 || !(*a)[0].is_number() || !(*a)[1].is_number() ||
-      !(*a)[2].is_number())
+  if (!a || a->size() != 3 || !(*a)[0].is_number() || !(*a)[1].is_number() || !(*a)[2].is_number())
     fail(r.name(key), describe(*n), "must be an array of three numbers");
   return {(*a)[0].value<double>().value(), (*a)[1].value<double>().value(),
           (*a)[2].value<double>().value()};
@@ -31,7 +30,8 @@ Vec3 read_vec3(Reader& r, const std::string& key, Vec3 fallback, bool required =
 std::uint32_t read_material(Reader& r, const World& w) {
   std::string name;
   r.string("material", name);
-  if (name.empty()) fail(r.name("material"), "missing", "is required: the name of a [materials.NAME] table");
+  if (name.empty())
+    fail(r.name("material"), "missing", "is required: the name of a [materials.NAME] table");
   if (!w.materials.contains(name)) {
     std::string names;
     for (std::uint32_t i = 0; i < w.materials.size(); ++i)
@@ -44,7 +44,8 @@ std::uint32_t read_material(Reader& r, const World& w) {
 const toml::array* array_of_tables(const toml::table& root, const char* key) {
   const toml::node* n = root.get(key);
   if (!n) return nullptr;
-  if (!n->is_array_of_tables()) fail(key, describe(*n), "must be an array of tables ([[" + std::string(key) + "]])");
+  if (!n->is_array_of_tables())
+    fail(key, describe(*n), "must be an array of tables ([[" + std::string(key) + "]])");
   return n->as_array();
 }
 
@@ -58,8 +59,9 @@ Scene parse_scene(const std::string& toml_text, const std::string& source) {
     const std::string key(k.str());
     if (key != "simulation" && key != "materials" && key != "interactions" && key != "particles" &&
         key != "planes")
-      fail(key, describe(v), "unknown key; a scene has [simulation], [materials.NAME], "
-                             "[[interactions]], [[particles]] and [[planes]]");
+      fail(key, describe(v),
+           "unknown key; a scene has [simulation], [materials.NAME], "
+           "[[interactions]], [[particles]] and [[planes]]");
   }
   Scene sc;
   World& w = sc.world;
@@ -86,13 +88,15 @@ Scene parse_scene(const std::string& toml_text, const std::string& source) {
       m.name = name;
       r.number("density", m.density, positive, "must be > 0");
       r.number("youngs_modulus", m.youngs_modulus, positive, "must be > 0");
-      r.number("poisson_ratio", m.poisson_ratio, [](double x) { return x > -1.0 && x < 0.5; },
-               "must be in (-1, 0.5)");
+      r.number(
+          "poisson_ratio", m.poisson_ratio, [](double x) { return x > -1.0 && x < 0.5; },
+          "must be in (-1, 0.5)");
       r.reject_unknown();
       w.materials.add(m);
     }
   }
-  if (w.materials.size() == 0) fail("materials", "missing", "at least one [materials.NAME] table is required");
+  if (w.materials.size() == 0)
+    fail("materials", "missing", "at least one [materials.NAME] table is required");
   if (const toml::array* inter = array_of_tables(root, "interactions")) {
     for (std::size_t i = 0; i < inter->size(); ++i) {
       Reader r(*(*inter)[i].as_table(), fmt::format("interactions[{}]", i));
@@ -104,12 +108,15 @@ Scene parse_scene(const std::string& toml_text, const std::string& source) {
       std::uint32_t m[2];
       for (int s = 0; s < 2; ++s) {
         const std::string name = (*a)[s].value<std::string>().value();
-        if (!w.materials.contains(name)) fail(r.name("materials"), describe(*pair), "names an undefined material '" + name + "'");
+        if (!w.materials.contains(name))
+          fail(r.name("materials"), describe(*pair), "names an undefined material '" + name + "'");
         m[s] = w.materials.find(name);
       }
       double e = 1.0, mu = 0.0;
-      r.number("restitution", e, [](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]");
-      r.number("friction", mu, [](double x) { return x >= 0.0; }, "must be >= 0");
+      r.number(
+          "restitution", e, [](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]");
+      r.number(
+          "friction", mu, [](double x) { return x >= 0.0; }, "must be >= 0");
       r.reject_unknown();
       w.materials.set_interaction(m[0], m[1], e, mu);
     }
@@ -184,12 +191,12 @@ void write_trajectory_rows(std::ostream& out, const World& w) {
   std::string line;
   for (std::uint32_t id = 0; id < p.size(); ++id) {
     const std::size_t k = slot[id];
-    const Vec3 &x = p.position[k], &v = p.velocity[k], &om = p.angular_velocity[k],
-               &f = p.force[k], &t = p.torque[k];
-    line = fmt::format("{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},"
-                       "{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
-                       w.time(), id, x.x, x.y, x.z, v.x, v.y, v.z, om.x, om.y, om.z, f.x, f.y,
-                       f.z, t.x, t.y, t.z);
+    const Vec3 &x = p.position[k], &v = p.velocity[k], &om = p.angular_velocity[k], &f = p.force[k],
+               &t = p.torque[k];
+    line = fmt::format(
+        "{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},"
+        "{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
+        w.time(), id, x.x, x.y, x.z, v.x, v.y, v.z, om.x, om.y, om.z, f.x, f.y, f.z, t.x, t.y, t.z);
     out << line;
   }
 }
@@ -197,7 +204,8 @@ void write_trajectory_rows(std::ostream& out, const World& w) {
 void run_scene(Scene& sc, std::ostream& out) {
   World& w = sc.world;
   w.setup();
-  const auto every = static_cast<std::uint64_t>(std::llround(sc.output_interval / w.settings.timestep));
+  const auto every =
+      static_cast<std::uint64_t>(std::llround(sc.output_interval / w.settings.timestep));
   const auto total = static_cast<std::uint64_t>(std::llround(sc.duration / w.settings.timestep));
   write_trajectory_header(out);
   write_trajectory_rows(out, w);

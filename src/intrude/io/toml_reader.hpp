@@ -2,12 +2,12 @@
 // every key left over can be reported as unknown. Errors name the key, the value and the rule.
 #pragma once
 
+#include <toml++/toml.h>
+
 #include <cstdint>
 #include <functional>
 #include <set>
 #include <string>
-
-#include <toml++/toml.h>
 
 #include "intrude/io/config.hpp"
 
@@ -16,12 +16,14 @@ namespace intrude {
 std::string describe(const toml::node& n);
 // toml::parse with a ConfigError "<kind> error: <source>: <what> (line L, column C)".
 toml::table parse_toml(const std::string& text, const std::string& source, const char* kind);
-[[noreturn]] void fail(const std::string& key, const std::string& value, const std::string& allowed);
+[[noreturn]] void fail(const std::string& key, const std::string& value,
+                       const std::string& allowed);
 
 class Reader {
  public:
   // prefix: how the table is named in messages ("" for the root, "particles[2]" for an element).
-  explicit Reader(const toml::table& t, std::string prefix = "") : root_(t), prefix_(std::move(prefix)) {}
+  explicit Reader(const toml::table& t, std::string prefix = "")
+      : root_(t), prefix_(std::move(prefix)) {}
 
   const toml::node* get(const std::string& key);
   void number(const std::string& key, double& out, const std::function<bool(double)>& ok = nullptr,
@@ -31,7 +33,9 @@ class Reader {
   void boolean(const std::string& key, bool& out);
   void string(const std::string& key, std::string& out);
   bool has(const std::string& key) { return get(key) != nullptr; }
-  std::string name(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
+  std::string name(const std::string& key) const {
+    return prefix_.empty() ? key : prefix_ + "." + key;
+  }
 
   // Every key present in the table but never read is an error.
   void reject_unknown() const { walk(root_, ""); }

@@ -35,12 +35,18 @@ constexpr std::uint8_t kVtkQuad = 9;
 
 template <class T>
 constexpr const char* vtk_type_name() {
-  if constexpr (std::is_same_v<T, std::uint8_t>) return "UInt8";
-  else if constexpr (std::is_same_v<T, std::int32_t>) return "Int32";
-  else if constexpr (std::is_same_v<T, std::uint32_t>) return "UInt32";
-  else if constexpr (std::is_same_v<T, std::int64_t>) return "Int64";
-  else if constexpr (std::is_same_v<T, double>) return "Float64";
-  else static_assert(sizeof(T) == 0, "no VTK type for this element type");
+  if constexpr (std::is_same_v<T, std::uint8_t>)
+    return "UInt8";
+  else if constexpr (std::is_same_v<T, std::int32_t>)
+    return "Int32";
+  else if constexpr (std::is_same_v<T, std::uint32_t>)
+    return "UInt32";
+  else if constexpr (std::is_same_v<T, std::int64_t>)
+    return "Int64";
+  else if constexpr (std::is_same_v<T, double>)
+    return "Float64";
+  else
+    static_assert(sizeof(T) == 0, "no VTK type for this element type");
 }
 
 // One array in the appended block: [UInt64 nblocks, block size, size of the last block if it
@@ -126,12 +132,23 @@ std::string xml_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -156,8 +173,9 @@ void write_grid(const std::string& path, double time, const Grid& g) {
   const DataArray types = make_array("types", g.types);
 
   xml += "<?xml version=\"1.0\"?>\n";
-  xml += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-         "header_type=\"UInt64\" compressor=\"vtkZLibDataCompressor\">\n";
+  xml +=
+      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\" compressor=\"vtkZLibDataCompressor\">\n";
   xml += "  <UnstructuredGrid>\n";
   xml += "    <FieldData>\n";
   declare(time_value, "      ", true);
@@ -329,9 +347,10 @@ void write_rods_vtu(const std::string& path, const Snapshot& s) {
 
 void write_pvd(const std::string& path,
                const std::vector<std::pair<double, std::string>>& entries) {
-  std::string xml = "<?xml version=\"1.0\"?>\n"
-                    "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-                    "  <Collection>\n";
+  std::string xml =
+      "<?xml version=\"1.0\"?>\n"
+      "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      "  <Collection>\n";
   for (const auto& [t, file] : entries)
     xml += "    <DataSet timestep=\"" + format_double(t) + "\" group=\"\" part=\"0\" file=\"" +
            xml_escape(file) + "\"/>\n";

@@ -33,7 +33,6 @@ void write_rods_vtu(const std::string& path, const Snapshot& s);
 
 // ParaView collection: one DataSet per (timestep, file name relative to the .pvd) entry,
 // part 0. Write one collection per kind of file (particles, contacts, rods).
-void write_pvd(const std::string& path,
-               const std::vector<std::pair<double, std::string>>& entries);
+void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& entries);
 
 }  // namespace intrude

@@ -15,8 +15,10 @@ void CellGrid::build(const std::vector<Vec3>& position, double cell_size, std::s
   const std::size_t n = position.size();
   double lx = std::numeric_limits<double>::max(), ly = lx, lz = lx;
   double hx = -lx, hy = -lx, hz = -lx;
-#pragma omp parallel for schedule(static) reduction(min : lx, ly, lz) \
-    reduction(max : hx, hy, hz) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) reduction(min           \
+                                                    : lx, ly, lz) \
+    reduction(max                                                 \
+              : hx, hy, hz) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& x = position[i];
     lx = std::min(lx, x.x), ly = std::min(ly, x.y), lz = std::min(lz, x.z);

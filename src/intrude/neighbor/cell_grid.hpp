@@ -15,8 +15,7 @@ class CellGrid {
  public:
   // cell_size >= the largest interaction range; the grid is capped at max_cells cells by
   // enlarging the cells (particles that fly far away must not blow up memory).
-  void build(const std::vector<Vec3>& position, double cell_size,
-             std::size_t max_cells = 1u << 24);
+  void build(const std::vector<Vec3>& position, double cell_size, std::size_t max_cells = 1u << 24);
 
   int nx() const { return nx_; }
   int ny() const { return ny_; }

@@ -24,7 +24,7 @@ void counting_sort(const std::uint32_t* key, std::size_t m, std::size_t nkeys,
     std::uint32_t* const mine = count.data() + t * nkeys;
     for (std::size_t q = lo; q < hi; ++q) ++mine[key[q]];
 #pragma omp barrier
-    // Per key: its total, then each thread's start within the key (relative).
+      // Per key: its total, then each thread's start within the key (relative).
 #pragma omp for schedule(static)
     for (std::size_t c = 0; c < nkeys; ++c) {
       std::uint32_t sum = 0;

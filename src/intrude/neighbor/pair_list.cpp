@@ -2,12 +2,13 @@
 // output) and tangential-history transfer across rebuilds.
 #include "intrude/neighbor/pair_list.hpp"
 
-#include <stdexcept>
-
-#include <algorithm>
 #include <omp.h>
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#include <algorithm>
+#include <stdexcept>
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
 #define INTRUDE_SEARCH_AVX512 1
 // GCC 12's AVX-512 headers initialise their undefined vectors from themselves.
 #pragma GCC diagnostic push
@@ -48,8 +49,9 @@ __attribute__((target("avx512f,avx512vl"))) std::size_t row_partners_avx512(
     const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
                                      _mm512_mul_pd(dz, dz));
     const __m256i j = _mm256_maskz_loadu_epi32(lane, cells + s);
-    const __mmask8 keep = _mm512_mask_cmp_pd_mask(lane, d2, _mm512_mul_pd(reach, reach), _CMP_LT_OQ) &
-                          _mm256_cmpgt_epu32_mask(j, vi);
+    const __mmask8 keep =
+        _mm512_mask_cmp_pd_mask(lane, d2, _mm512_mul_pd(reach, reach), _CMP_LT_OQ) &
+        _mm256_cmpgt_epu32_mask(j, vi);
     // Compressed in a register and stored whole (a compressing store to memory is slow on
     // some CPUs); the lanes past the kept ones are overwritten by the next row.
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), _mm256_maskz_compress_epi32(keep, j));
@@ -64,8 +66,8 @@ struct SearchInput {
   const std::vector<Vec3>& position;
   const std::vector<double>& radius;
   double skin;
-  std::size_t n;                      // grains (the rest of position are images)
-  const std::uint32_t* image_owner;   // with images
+  std::size_t n;                                    // grains (the rest of position are images)
+  const std::uint32_t* image_owner;                 // with images
   const double *cell_x, *cell_y, *cell_z, *cell_r;  // cell-ordered copies (vector search)
 };
 
@@ -104,8 +106,8 @@ template <bool kVector>
         if (local.size() < m + (s1 - s0) + 8) local.resize(2 * (m + (s1 - s0) + 8));
 #ifdef INTRUDE_SEARCH_AVX512
         if constexpr (kVector) {
-          m = row_partners_avx512(in.cell_x, in.cell_y, in.cell_z, in.cell_r, cells.data(), s0,
-                                  s1, xi, ri, static_cast<std::uint32_t>(i), local.data(), m);
+          m = row_partners_avx512(in.cell_x, in.cell_y, in.cell_z, in.cell_r, cells.data(), s0, s1,
+                                  xi, ri, static_cast<std::uint32_t>(i), local.data(), m);
           continue;
         }
 #endif
@@ -132,9 +134,11 @@ void search_one_by_one(const SearchInput& in, std::size_t lo, std::size_t hi,
 }
 
 #ifdef INTRUDE_SEARCH_AVX512
-__attribute__((target("avx512f,avx512vl"))) void search_avx512(
-    const SearchInput& in, std::size_t lo, std::size_t hi, std::vector<std::uint32_t>& local,
-    std::uint32_t* count, std::vector<std::uint32_t>& mine) {
+__attribute__((target("avx512f,avx512vl"))) void search_avx512(const SearchInput& in,
+                                                               std::size_t lo, std::size_t hi,
+                                                               std::vector<std::uint32_t>& local,
+                                                               std::uint32_t* count,
+                                                               std::vector<std::uint32_t>& mine) {
   search_grains<true>(in, lo, hi, local, count, mine);
 }
 #endif
@@ -171,7 +175,8 @@ void build_reverse(PairList& out, CountingSortScratch& scratch, std::size_t n_pa
 
 void fill_reverse_slots(PairList& list) {
   const std::size_t m = list.reverse_pair.size();
-  if (m != list.partner.size()) throw std::runtime_error("pair list: reverse index of the wrong size");
+  if (m != list.partner.size())
+    throw std::runtime_error("pair list: reverse index of the wrong size");
   list.reverse_slot.resize(m);
   bool in_range = true;
 #pragma omp parallel for schedule(static) reduction(&& : in_range) if (m >= 4096)
@@ -236,7 +241,8 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
     // in a neighbouring cell is a partner is close to random, and a branch per candidate
     // (about 40 per grain) is mispredicted about every other time.
     std::vector<std::uint32_t> local(256);
-    const SearchInput in{grid, position, radius, skin, n, image_owner, cell_x, cell_y, cell_z, cell_r};
+    const SearchInput in{grid,        position, radius, skin,   n,
+                         image_owner, cell_x,   cell_y, cell_z, cell_r};
 #ifdef INTRUDE_SEARCH_AVX512
     if (vector)
       search_avx512(in, lo, hi, local, count.data(), mine);
@@ -262,7 +268,8 @@ void build_pair_list(const CellGrid& grid, const std::vector<Vec3>& position,
 #pragma omp parallel for schedule(static) num_threads(nthreads)
   for (int t = 0; t < team; ++t) {
     const auto& c = chunk_partner[static_cast<std::size_t>(t)];
-    const std::uint32_t pos = out.offset[n * static_cast<std::size_t>(t) / static_cast<std::size_t>(team)];
+    const std::uint32_t pos =
+        out.offset[n * static_cast<std::size_t>(t) / static_cast<std::size_t>(team)];
     std::copy(c.begin(), c.end(), out.partner.begin() + pos);
     std::fill(out.spring.begin() + pos, out.spring.begin() + pos + c.size(), Vec3{});
   }

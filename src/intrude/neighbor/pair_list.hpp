@@ -19,8 +19,9 @@ struct PairList {
   std::vector<Vec3> spring;            // tangential spring per pair, m (zero when not touching)
   // size N+1 (N + images + 1 with periodic images): entries where the particle is the partner
   std::vector<std::uint32_t> reverse_offset;
-  std::vector<std::uint32_t> reverse_pair;    // pair indices, ascending
-  std::vector<std::uint32_t> reverse_slot;    // inverse of reverse_pair: pair k is entry reverse_slot[k]
+  std::vector<std::uint32_t> reverse_pair;  // pair indices, ascending
+  std::vector<std::uint32_t>
+      reverse_slot;  // inverse of reverse_pair: pair k is entry reverse_slot[k]
 
   std::size_t pairs() const { return partner.size(); }
   std::size_t particles() const { return offset.empty() ? 0 : offset.size() - 1; }

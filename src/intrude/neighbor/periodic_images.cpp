@@ -33,8 +33,10 @@ void build_images(const std::vector<Vec3>& position, const Vec3& period, double 
     double s[3] = {0.0, 0.0, 0.0};
     for (int a = 0; a < 3; ++a) {
       if (per[a] <= 0.0) continue;
-      if (x[a] < margin) s[a] = per[a];
-      else if (x[a] >= per[a] - margin) s[a] = -per[a];
+      if (x[a] < margin)
+        s[a] = per[a];
+      else if (x[a] >= per[a] - margin)
+        s[a] = -per[a];
     }
     // Every non-empty combination of the shifted directions: faces, edges, corner.
     for (int mask = 1; mask < 8; ++mask) {

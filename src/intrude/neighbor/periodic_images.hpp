@@ -18,9 +18,7 @@ struct PeriodicImages {
   std::vector<std::uint32_t> offset;  // size n + 1: grain i's images are [offset[i], offset[i+1])
   std::size_t size() const { return owner.size(); }
   // The grain a pair partner stands for: j itself for j < n (the grains), else its owner.
-  std::uint32_t grain_of(std::uint32_t j, std::size_t n) const {
-    return j < n ? j : owner[j - n];
-  }
+  std::uint32_t grain_of(std::uint32_t j, std::size_t n) const { return j < n ? j : owner[j - n]; }
 };
 
 inline bool is_periodic(const Vec3& period) {

@@ -144,8 +144,10 @@ BedStats load_cached_bed(const BedCacheEntry& e, World& world) {
 
 void store_cached_bed(const BedCacheEntry& e, const RunConfig& cfg, const World& world,
                       const BedStats& stats) {
-  write_atomically(e.bed, [&](std::ostream& o) { world.save(o); }, true);
-  const json m = {{"version", kVersion}, {"key", bed_key_json(cfg)}, {"bed", bed_stats_json(stats)}};
+  write_atomically(
+      e.bed, [&](std::ostream& o) { world.save(o); }, true);
+  const json m = {
+      {"version", kVersion}, {"key", bed_key_json(cfg)}, {"bed", bed_stats_json(stats)}};
   write_text_atomically(e.meta, m.dump(2) + "\n");
 }
 

@@ -4,10 +4,9 @@
 #pragma once
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "intrude/analysis/snapshot.hpp"
 #include "intrude/scene/bed.hpp"
@@ -43,9 +42,8 @@ nlohmann::json run_summary_json(const RunConfig& cfg, const BedStats& bed, bool 
 
 // Writes force.csv, config.toml and then summary.json (last: a run is finished when its
 // summary.json exists), each atomically.
-void write_run_outputs(const std::filesystem::path& dir, const RunConfig& cfg,
-                       const BedStats& bed, bool bed_cached, const IntrusionResult& res,
-                       const RunFigures& figures);
+void write_run_outputs(const std::filesystem::path& dir, const RunConfig& cfg, const BedStats& bed,
+                       bool bed_cached, const IntrusionResult& res, const RunFigures& figures);
 
 // A bed cache entry: the settled world (World::save) and its metadata (version, the key's
 // material and the bed record).
@@ -60,8 +58,7 @@ void store_cached_bed(const BedCacheEntry& e, const RunConfig& cfg, const World&
                       const BedStats& stats);
 
 // The rods of `world` as a snapshot describes them.
-std::vector<RodGeometry> rod_geometry(const World& world, const RunConfig& cfg,
-                                      const Rods* rods);
+std::vector<RodGeometry> rod_geometry(const World& world, const RunConfig& cfg, const Rods* rods);
 // <label>.snap and its particles, contacts and rods .vtu files in `dir`.
 void save_snapshot(const std::filesystem::path& dir, const World& world, const RunConfig& cfg,
                    const Rods* rods, double depth, const std::string& label);

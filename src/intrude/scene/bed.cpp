@@ -206,8 +206,8 @@ int compact_column(World& world, const RunConfig& cfg, double phi) {
     std::fill(shift.begin(), shift.end(), Vec3{});
     double worst = 0.0;
     for_each_overlap(list, periodic ? x_all : p.position, periodic ? r_all : p.radius,
-                     [&](std::size_t i, std::uint32_t j, std::uint32_t, const Vec3& dx,
-                         double dist, double overlap) {
+                     [&](std::size_t i, std::uint32_t j, std::uint32_t, const Vec3& dx, double dist,
+                         double overlap) {
                        worst = std::max(worst, overlap);
                        // Half the overlap each, and a little more so that touching pairs part.
                        const Vec3 push = ((0.5 * overlap + 0.25 * tolerance) / dist) * dx;
@@ -244,7 +244,8 @@ double densify_friction_for(double target) {
   for (std::size_t k = 0; k + 1 < kCalibration.size(); ++k) {
     const auto& a = kCalibration[k];
     const auto& b = kCalibration[k + 1];
-    if (target <= a[1] && target >= b[1]) return a[0] + (b[0] - a[0]) * (a[1] - target) / (a[1] - b[1]);
+    if (target <= a[1] && target >= b[1])
+      return a[0] + (b[0] - a[0]) * (a[1] - target) / (a[1] - b[1]);
   }
   return kCalibration.back()[0];
 }
@@ -285,7 +286,8 @@ World make_patch(const RunConfig& cfg, RunConfig& pc) {
 }
 
 World replicate_patch(const World& patch, const RunConfig& cfg, bool periodic) {
-  if (patch.kick_pending()) throw std::logic_error("replicate_patch: the patch's last step is unfinished");
+  if (patch.kick_pending())
+    throw std::logic_error("replicate_patch: the patch's last step is unfinished");
   const int nx = cfg.bed.replicate_x, ny = cfg.bed.replicate_y;
   const double lx = cfg.container.size_x, ly = cfg.container.size_y;
   const double ax = lx / nx, ay = ly / ny;  // the patch
@@ -315,7 +317,8 @@ World replicate_patch(const World& patch, const RunConfig& cfg, bool periodic) {
       }
   full.setup();  // the lists (and a spatial sort of the slots), forces overwritten below
   std::vector<std::uint32_t> slot(full.particles.size());
-  for (std::size_t k = 0; k < slot.size(); ++k) slot[full.particles.id[k]] = static_cast<std::uint32_t>(k);
+  for (std::size_t k = 0; k < slot.size(); ++k)
+    slot[full.particles.id[k]] = static_cast<std::uint32_t>(k);
   const auto copy_slot = [&](int tx, int ty, std::size_t i) -> long {
     if (periodic) tx = (tx + nx) % nx, ty = (ty + ny) % ny;
     if (tx < 0 || tx >= nx || ty < 0 || ty >= ny) return -1;
@@ -335,8 +338,10 @@ World replicate_patch(const World& patch, const RunConfig& cfg, bool periodic) {
       Vec3 d = x[i] - x[pj];
       if (period.x > 0) d.x -= period.x * std::nearbyint(d.x / period.x);
       if (period.y > 0) d.y -= period.y * std::nearbyint(d.y / period.y);
-      const int qx = period.x > 0 ? static_cast<int>(std::nearbyint((x[i].x - d.x - x[pj].x) / ax)) : 0;
-      const int qy = period.y > 0 ? static_cast<int>(std::nearbyint((x[i].y - d.y - x[pj].y) / ay)) : 0;
+      const int qx =
+          period.x > 0 ? static_cast<int>(std::nearbyint((x[i].x - d.x - x[pj].x) / ax)) : 0;
+      const int qy =
+          period.y > 0 ? static_cast<int>(std::nearbyint((x[i].y - d.y - x[pj].y) / ay)) : 0;
       for (int ty = 0; ty < ny; ++ty)
         for (int tx = 0; tx < nx; ++tx) {
           const long a = copy_slot(tx, ty, i), b = copy_slot(tx + qx, ty + qy, pj);
@@ -405,9 +410,10 @@ void settle(World& world, const RunConfig& cfg, double min_time, double t0, cons
     if (t >= min_time && ratio < cfg.bed.settle_energy_ratio) break;
     if (t > cfg.bed.max_settle_time)
       throw std::runtime_error(
-          "bed did not settle within bed.max_settle_time = " + std::to_string(cfg.bed.max_settle_time) +
-          " s (kinetic energy ratio " + std::to_string(ratio) + " > bed.settle_energy_ratio = " +
-          std::to_string(cfg.bed.settle_energy_ratio) + ")");
+          "bed did not settle within bed.max_settle_time = " +
+          std::to_string(cfg.bed.max_settle_time) + " s (kinetic energy ratio " +
+          std::to_string(ratio) +
+          " > bed.settle_energy_ratio = " + std::to_string(cfg.bed.settle_energy_ratio) + ")");
     if (after_check) after_check();
   }
 }
@@ -464,12 +470,13 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
   std::vector<Phase> phases;
   if (replicated) {
     // The copies settle where the walls cut them.
-    phases.push_back({"settle", cfg.bed.replicate_settle_time, cfg.particles.friction,
-                      cfg.walls.friction});
+    phases.push_back(
+        {"settle", cfg.bed.replicate_settle_time, cfg.particles.friction, cfg.walls.friction});
   } else if (cfg.bed.packing_fraction > 0.0) {
     // Densification: settle with reduced friction (grains slide into denser random packings),
     // then restore the real friction and settle again.
-    phases.push_back({"densify", 1.5 * state.fall_time, cfg.bed.densify_friction, cfg.bed.densify_friction});
+    phases.push_back(
+        {"densify", 1.5 * state.fall_time, cfg.bed.densify_friction, cfg.bed.densify_friction});
     phases.push_back({"settle", 0.02, cfg.particles.friction, cfg.walls.friction});
   } else if (cfg.bed.method == BedMethod::kDeposit) {
     phases.push_back({"settle", 0.0, cfg.particles.friction, cfg.walls.friction});
@@ -479,8 +486,8 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
   double ratio = 0.0;
   for (; state.phase < static_cast<int>(phases.size()); ++state.phase) {
     const Phase& ph = phases[static_cast<std::size_t>(state.phase)];
-    world.materials.set_interaction(kParticleMaterial, kParticleMaterial,
-                                    cfg.particles.restitution, ph.friction_particles);
+    world.materials.set_interaction(kParticleMaterial, kParticleMaterial, cfg.particles.restitution,
+                                    ph.friction_particles);
     world.materials.set_interaction(kParticleMaterial, kWallMaterial, cfg.walls.restitution,
                                     ph.friction_walls);
     if (!resume || state.phase != resume->phase) state.phase_start_time = world.time();
@@ -498,7 +505,8 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
   stats.simulated_time = state.patch_time + world.time();
   stats.patch_steps = state.patch_steps;
   stats.patch_particles = state.patch_particles;
-  stats.wall_time = state.wall_time_before +
+  stats.wall_time =
+      state.wall_time_before +
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   stats.energy_ratio = ratio;
   const BedMeasurement m =

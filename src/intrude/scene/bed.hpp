@@ -20,9 +20,9 @@ inline constexpr std::uint32_t kIntruderMaterial = 2;
 
 struct Progress {
   const char* phase;
-  double fraction;            // 0..1 of the phase (estimate)
-  double simulated_time;      // s
-  double depth;               // m (intrusion only)
+  double fraction;        // 0..1 of the phase (estimate)
+  double simulated_time;  // s
+  double depth;           // m (intrusion only)
   double particle_steps_per_second;
   double elapsed_seconds;
   double energy_ratio = 0.0;  // settling phases: mean KE / (m g d)
@@ -30,14 +30,14 @@ struct Progress {
 using ProgressFn = std::function<void(const Progress&)>;
 
 struct BedStats {
-  std::uint64_t steps = 0;          // in the container (after the patch, when replicated)
+  std::uint64_t steps = 0;        // in the container (after the patch, when replicated)
   double simulated_time = 0.0;    // s
   double wall_time = 0.0;         // s
   double energy_ratio = 0.0;      // mean KE / (m g d) at the end
   double packing_fraction = 0.0;  // away from walls and surface
   double surface_height = 0.0;    // m
   std::size_t particles = 0;
-  StageTimes stage_times;           // patch and container
+  StageTimes stage_times;  // patch and container
   // Replicated beds (bed.replicate_x/y): the periodic patch that was poured.
   std::uint64_t patch_steps = 0;
   std::size_t patch_particles = 0;

@@ -64,8 +64,10 @@ double first_touch(double s0, double p, double q, double end, double tol, bool l
 class Depositor {
  public:
   Depositor(const RunConfig& cfg, std::uint64_t count)
-      : lx_(cfg.container.size_x), ly_(cfg.container.size_y),
-        rmax_(0.5 * cfg.particles.largest_diameter()), h_(2.0 * rmax_),
+      : lx_(cfg.container.size_x),
+        ly_(cfg.container.size_y),
+        rmax_(0.5 * cfg.particles.largest_diameter()),
+        h_(2.0 * rmax_),
         tol_(1e-9 * cfg.particles.smallest_diameter()) {
     nx_ = std::max<long>(1, static_cast<long>(std::ceil(lx_ / h_)));
     ny_ = std::max<long>(1, static_cast<long>(std::ceil(ly_ / h_)));
@@ -139,15 +141,21 @@ class Depositor {
   Support grain(std::uint32_t j) const { return {j, pos_[j], r_ + rad_[j]}; }
   Support plane(int k) const {
     switch (k) {
-      case 0: return {kPlane + 0, {0, 0, 1}, r_};
-      case 1: return {kPlane + 1, {1, 0, 0}, r_};
-      case 2: return {kPlane + 2, {-1, 0, 0}, -(lx_ - r_)};
-      case 3: return {kPlane + 3, {0, 1, 0}, r_};
-      default: return {kPlane + 4, {0, -1, 0}, -(ly_ - r_)};
+      case 0:
+        return {kPlane + 0, {0, 0, 1}, r_};
+      case 1:
+        return {kPlane + 1, {1, 0, 0}, r_};
+      case 2:
+        return {kPlane + 2, {-1, 0, 0}, -(lx_ - r_)};
+      case 3:
+        return {kPlane + 3, {0, 1, 0}, r_};
+      default:
+        return {kPlane + 4, {0, -1, 0}, -(ly_ - r_)};
     }
   }
   bool is_active(std::uint32_t id) const {
-    return std::any_of(active_.begin(), active_.end(), [id](const Support& s) { return s.id == id; });
+    return std::any_of(active_.begin(), active_.end(),
+                       [id](const Support& s) { return s.id == id; });
   }
 
   // Straight down until the first grain or the floor.
@@ -316,8 +324,7 @@ class Depositor {
   // Three supports: stable if the weight is carried with non-negative forces.
   bool check_three(const Vec3& p, std::uint32_t& skip) {
     Vec3 n[3];
-    for (int k = 0; k < 3; ++k)
-      n[k] = active_[k].plane() ? active_[k].c : unit(p - active_[k].c);
+    for (int k = 0; k < 3; ++k) n[k] = active_[k].plane() ? active_[k].c : unit(p - active_[k].c);
     const double det = dot(n[0], cross(n[1], n[2]));
     if (std::fabs(det) < 1e-12) {  // coplanar normals: keep the older two
       drop(active_[2].id, skip);
@@ -375,7 +382,8 @@ double compress_under_weight(std::vector<Vec3>& pos, const std::vector<double>& 
   const std::vector<Vec3> start = pos;
   auto shape = [&](double z) {  // U(z) / A
     const double depth = std::max(top - z, 0.0);
-    return std::pow(bulk * g, 2.0 / 3.0) * 0.6 * (std::pow(top, 5.0 / 3.0) - std::pow(depth, 5.0 / 3.0));
+    return std::pow(bulk * g, 2.0 / 3.0) * 0.6 *
+           (std::pow(top, 5.0 / 3.0) - std::pow(depth, 5.0 / 3.0));
   };
   const double planes[3] = {0.25 * top, 0.5 * top, 0.75 * top};
   double weight_above = 0.0;
@@ -394,15 +402,16 @@ double compress_under_weight(std::vector<Vec3>& pos, const std::vector<double>& 
     grid.build(pos, 2.0 * rmax + 0.1 * d);
     build_pair_list(grid, pos, rad, 0.1 * d, list);
     double carried = 0.0;
-    for_each_overlap(list, pos, rad,
-                     [&](std::size_t i, std::uint32_t j, std::uint32_t, const Vec3& dx,
-                         double dist, double overlap) {
-                       const double r_star = rad[i] * rad[j] / (rad[i] + rad[j]);
-                       const double f = 4.0 / 3.0 * y_pp * std::sqrt(r_star) * std::pow(overlap, 1.5);
-                       const double lo = std::min(pos[i].z, pos[j].z), hi = std::max(pos[i].z, pos[j].z);
-                       for (double zc : planes)
-                         if (lo < zc && hi >= zc) carried += f * std::fabs(dx.z) / dist;
-                     });
+    for_each_overlap(
+        list, pos, rad,
+        [&](std::size_t i, std::uint32_t j, std::uint32_t, const Vec3& dx, double dist,
+            double overlap) {
+          const double r_star = rad[i] * rad[j] / (rad[i] + rad[j]);
+          const double f = 4.0 / 3.0 * y_pp * std::sqrt(r_star) * std::pow(overlap, 1.5);
+          const double lo = std::min(pos[i].z, pos[j].z), hi = std::max(pos[i].z, pos[j].z);
+          for (double zc : planes)
+            if (lo < zc && hi >= zc) carried += f * std::fabs(dx.z) / dist;
+        });
     if (!(carried > 0.0)) break;
     a *= std::pow(weight_above / carried, 2.0 / 3.0);
   }

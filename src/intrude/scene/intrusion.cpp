@@ -132,7 +132,8 @@ IntrusionResult run_intrusion(World& world, const RunConfig& cfg, const Rods& ro
   res.start_bottom_z = st.start_bottom_z;
   res.steps = st.steps;
   res.final_depth = st.prev.depth;
-  res.wall_time = st.wall_time_before + std::chrono::duration<double>(Clock::now() - t_start).count();
+  res.wall_time =
+      st.wall_time_before + std::chrono::duration<double>(Clock::now() - t_start).count();
   const StageTimes& t1 = world.stage_times();
   const StageTimes& t0 = st.times_at_start;
   res.stage_times = {t1.neighbor - t0.neighbor, t1.pair - t0.pair, t1.boundary - t0.boundary,

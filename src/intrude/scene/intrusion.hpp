@@ -13,22 +13,22 @@
 namespace intrude {
 
 struct ForceSample {
-  double time;               // s since the start of the intrusion
-  double depth;              // m below the free surface (positive down) of the rods' bottom
-  double fz_total;           // N, grains on both rods, z up
-  std::array<Vec3, 2> rod;   // N, grains on each rod
+  double time;              // s since the start of the intrusion
+  double depth;             // m below the free surface (positive down) of the rods' bottom
+  double fz_total;          // N, grains on both rods, z up
+  std::array<Vec3, 2> rod;  // N, grains on each rod
 };
 
 // Where an intrusion stands, for checkpoints (plain data: written and read as bytes).
 struct IntrusionState {
-  std::uint64_t step = 0;          // steps done of the intrusion
-  std::uint64_t steps = 0;         // total steps to z_f
-  double depth0 = 0.0;             // m, depth at step 0
-  double start_bottom_z = 0.0;     // m
+  std::uint64_t step = 0;       // steps done of the intrusion
+  std::uint64_t steps = 0;      // total steps to z_f
+  double depth0 = 0.0;          // m, depth at step 0
+  double start_bottom_z = 0.0;  // m
   double work = 0.0, work_above_surface = 0.0, peak_force = 0.0;
-  double wall_time_before = 0.0;   // s spent before this process
-  ForceSample prev{};              // the sample of the last step
-  StageTimes times_at_start{};     // the world's stage times when the intrusion began
+  double wall_time_before = 0.0;  // s spent before this process
+  ForceSample prev{};             // the sample of the last step
+  StageTimes times_at_start{};    // the world's stage times when the intrusion began
 };
 // The two rods of an intrusion: their indices in world.bodies and the height of their bottom
 // when they were placed.
@@ -50,14 +50,14 @@ using IntrusionCheckpointFn =
     std::function<void(const World&, const IntrusionState&, const std::vector<ForceSample>&)>;
 
 struct IntrusionResult {
-  double work = 0.0;               // J, depth 0 .. z_f
-  double work_above_surface = 0.0; // J, while the rods' bottom is above the free surface
-  double start_bottom_z = 0.0;     // m, the rods' bottom at the start
-  double final_depth = 0.0;        // m
-  double peak_force = 0.0;         // N, largest fz_total
+  double work = 0.0;                // J, depth 0 .. z_f
+  double work_above_surface = 0.0;  // J, while the rods' bottom is above the free surface
+  double start_bottom_z = 0.0;      // m, the rods' bottom at the start
+  double final_depth = 0.0;         // m
+  double peak_force = 0.0;          // N, largest fz_total
   std::uint64_t steps = 0;
-  double wall_time = 0.0;          // s
-  StageTimes stage_times;          // of the intrusion alone
+  double wall_time = 0.0;            // s
+  StageTimes stage_times;            // of the intrusion alone
   std::vector<ForceSample> samples;  // step 0, every run.output_every steps, and the last step
 };
 

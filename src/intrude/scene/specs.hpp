@@ -13,14 +13,14 @@
 namespace intrude {
 
 struct ParticleSpec {
-  double diameter = 2e-3;        // m (monodisperse)
-  double diameter_min = 0.0;     // m; with diameter_max: uniform distribution of diameters
-  double diameter_max = 0.0;     // m
-  double density = 1100.0;       // kg/m^3
-  double youngs_modulus = 5e6;   // Pa
+  double diameter = 2e-3;       // m (monodisperse)
+  double diameter_min = 0.0;    // m; with diameter_max: uniform distribution of diameters
+  double diameter_max = 0.0;    // m
+  double density = 1100.0;      // kg/m^3
+  double youngs_modulus = 5e6;  // Pa
   double poisson_ratio = 0.3;
-  double restitution = 0.2;      // particle-particle
-  double friction = 0.5;         // particle-particle
+  double restitution = 0.2;  // particle-particle
+  double friction = 0.5;     // particle-particle
 
   bool polydisperse() const { return diameter_max > 0.0; }
   // The d of every "_over_d" key and of gap_over_d: the mean of the diameter distribution.
@@ -43,8 +43,8 @@ struct ContainerSpec {
 struct SurfaceMaterialSpec {  // walls or intruders (bodies of infinite mass and radius)
   double youngs_modulus = 5e6;
   double poisson_ratio = 0.3;
-  double restitution = 0.2;   // with particles
-  double friction = 0.5;      // with particles
+  double restitution = 0.2;  // with particles
+  double friction = 0.5;     // with particles
   bool operator==(const SurfaceMaterialSpec&) const = default;
 };
 
@@ -52,12 +52,12 @@ enum class IntruderShape { kSquare, kCylinder };
 
 struct IntruderSpec {
   IntruderShape shape = IntruderShape::kSquare;
-  double width = 5e-3;            // m, side of the square or diameter of the cylinder
-  double length = 0.05;           // m, along x
-  double gap = 6e-3;              // m, edge to edge along y (resolved from gap_over_d)
-  double gap_over_d = 3.0;        // the gap in mean particle diameters (resolved from gap)
-  double speed = 1.0;             // m/s, downwards
-  double depth = 0.08;            // m below the free surface
+  double width = 5e-3;              // m, side of the square or diameter of the cylinder
+  double length = 0.05;             // m, along x
+  double gap = 6e-3;                // m, edge to edge along y (resolved from gap_over_d)
+  double gap_over_d = 3.0;          // the gap in mean particle diameters (resolved from gap)
+  double speed = 1.0;               // m/s, downwards
+  double depth = 0.08;              // m below the free surface
   double start_clearance = 0.5e-3;  // m between the highest grain under the rods and their bottom
   SurfaceMaterialSpec material;
   bool operator==(const IntruderSpec&) const = default;
@@ -70,9 +70,9 @@ enum class BedMethod { kPour, kDeposit };
 struct BedSpec {
   std::uint64_t seed = 1;
   BedMethod method = BedMethod::kPour;
-  double packing_fraction = 0.0;        // target; 0 = plain pour with the particles' friction
-  double pour_packing_fraction = 0.60;  // expected for a plain pour: sets the particle count
-  std::uint64_t particle_count = 0;     // 0: from fill height and the packing fraction above
+  double packing_fraction = 0.0;             // target; 0 = plain pour with the particles' friction
+  double pour_packing_fraction = 0.60;       // expected for a plain pour: sets the particle count
+  std::uint64_t particle_count = 0;          // 0: from fill height and the packing fraction above
   double insertion_packing_fraction = 0.30;  // of the random loose packing grains fall from
   // 0: grains fall from the insertion column. Otherwise the column is first compacted
   // geometrically to this packing fraction (no overlaps), so that grains fall a short way.
@@ -88,16 +88,16 @@ struct BedSpec {
   double densify_friction = 0.10;       // friction while densifying; unset: from the target
   double wall_margin_over_d = 3.0;      // packing fraction measured this far from walls/surface
   bool cache = true;
-  std::string cache_dir;                // "" = $XDG_CACHE_HOME/intrude/beds or ~/.cache/...
+  std::string cache_dir;  // "" = $XDG_CACHE_HOME/intrude/beds or ~/.cache/...
   bool operator==(const BedSpec&) const = default;
 };
 
 struct RunSpec {
-  double timestep = kPaperTimestep;   // s
-  int threads = 0;                    // 0 = all cores
-  int output_every = 10;              // steps between force.csv rows
-  double skin_over_d = 0.25;          // Verlet skin in smallest diameters
-  double max_timestep_fraction = 0.2; // of the Rayleigh time
+  double timestep = kPaperTimestep;    // s
+  int threads = 0;                     // 0 = all cores
+  int output_every = 10;               // steps between force.csv rows
+  double skin_over_d = 0.25;           // Verlet skin in smallest diameters
+  double max_timestep_fraction = 0.2;  // of the Rayleigh time
   double checkpoint_interval = 300.0;  // s of wall time between checkpoints (0: none)
   bool operator==(const RunSpec&) const = default;
 };

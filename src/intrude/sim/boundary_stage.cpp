@@ -86,5 +86,4 @@ void World::boundary_stage(double spring_dt) {
   times_.boundary += seconds_since(t0);
 }
 
-
 }  // namespace intrude

@@ -97,7 +97,8 @@ void World::save(std::ostream& out) const {
   put_vec(out, contact_force_);
   put_vec(out, std::vector<Vec3>{});  // an empty slot of format 03 (readers skip it)
   std::vector<Vec3> by_pair(cross_torque_j_.size());
-  for (std::size_t k = 0; k < by_pair.size(); ++k) by_pair[k] = cross_torque_j_[pairs_.reverse_slot[k]];
+  for (std::size_t k = 0; k < by_pair.size(); ++k)
+    by_pair[k] = cross_torque_j_[pairs_.reverse_slot[k]];
   put_vec(out, by_pair);
   put_vec(out, boundary_force_);
   put_vec(out, boundary_torque_);
@@ -156,10 +157,11 @@ void World::load(std::istream& in) {
   std::vector<Vec3> by_pair;
   get_vec(in, by_pair);  // the slot of format 03 that writers leave empty (older files: skipped)
   get_vec(in, by_pair);
-  if (by_pair.size() != pairs_.pairs()) throw std::runtime_error("checkpoint is corrupt (pair torques)");
+  if (by_pair.size() != pairs_.pairs())
+    throw std::runtime_error("checkpoint is corrupt (pair torques)");
   // The reduction reads only entries that the contact loop of the same force pass writes (or
-  // clears: every pair counts as touching before the first pass), so the reverse-list buffers need no restoring
-  // beyond their size; the forces are restored for the cross pairs all the same.
+  // clears: every pair counts as touching before the first pass), so the reverse-list buffers need
+  // no restoring beyond their size; the forces are restored for the cross pairs all the same.
   cross_force_.resize(by_pair.size());
   cross_torque_j_.resize(by_pair.size());
   for (std::size_t k = 0; k < by_pair.size(); ++k) {

@@ -64,8 +64,8 @@ void World::ensure_records() {
 
 template <bool kImages>
 [[gnu::always_inline]] inline bool World::add_outside_block(std::size_t i,
-                                                          std::uint32_t own_block_pairs, Vec3& f,
-                                                          Vec3& t) const {
+                                                            std::uint32_t own_block_pairs, Vec3& f,
+                                                            Vec3& t) const {
   const std::uint32_t r0 = pairs_.reverse_offset[i], r1 = pairs_.reverse_offset[i + 1];
   const std::uint32_t e0 = boundary_offset_[i], e1 = boundary_offset_[i + 1];
   // A particle's reverse list ascends by pair, and the pairs of earlier blocks are the entries

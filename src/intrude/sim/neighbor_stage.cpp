@@ -35,8 +35,8 @@ void World::rebuild() {
       if (per[a] > 0.0 && per[a] <= 2.0 * cell)
         throw std::invalid_argument(
             "world period along " + std::string(1, "xyz"[a]) + " = " + std::to_string(per[a]) +
-            " m: must exceed twice the interaction range 2 r_max + skin = " +
-            std::to_string(cell) + " m");
+            " m: must exceed twice the interaction range 2 r_max + skin = " + std::to_string(cell) +
+            " m");
     wrap_positions(particles.position, settings.period);
   }
   grid_.build(particles.position, cell);
@@ -60,8 +60,8 @@ void World::rebuild() {
     // The grains, then their images near the faces: one grid and one list over both.
     PeriodicImages fresh_images;
     build_periodic_pair_list(particles.position, particles.radius, settings.period, cell,
-                             settings.skin, grid_, fresh_images, position_images_,
-                             radius_images_, fresh, pair_scratch_);
+                             settings.skin, grid_, fresh_images, position_images_, radius_images_,
+                             fresh, pair_scratch_);
     transfer_springs(pairs_, old_of_new, fresh, &images_, &fresh_images);
     images_ = std::move(fresh_images);
   } else {

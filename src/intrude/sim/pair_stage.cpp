@@ -17,8 +17,8 @@ void World::pair_stage(double spring_dt) {
   const auto& mass = particles.mass;
   const auto& mat = particles.material;
 
-  // The contact loop runs over fixed blocks of consecutive particles (their size depends on n only, not on
-  // the thread count). Per particle i, over its half list: the force on i is summed (gravity
+  // The contact loop runs over fixed blocks of consecutive particles (their size depends on n only,
+  // not on the thread count). Per particle i, over its half list: the force on i is summed (gravity
   // first, then the touching pairs in list order). What partner j receives is added to j at
   // once when j is in the same block (blocks own disjoint particles, so no two threads write
   // the same particle); when j is in a later block it goes to the pair's entry in j's reverse
@@ -127,8 +127,8 @@ void World::pair_stage(double spring_dt) {
       for (std::uint32_t kb = k_begin; kb < k_end; kb += kChunk) {
         const std::uint32_t ke = std::min(kb + kChunk, k_end);
         std::uint32_t nt = pending, na = 0, ns = 0;
-        split_candidates(settings.vector_gather, kb, ke, kChunk, k_end - 1, owner, partner,
-                         shape, motion, spring, touched, touching, nt, apart, na, separated, ns);
+        split_candidates(settings.vector_gather, kb, ke, kChunk, k_end - 1, owner, partner, shape,
+                         motion, spring, touched, touching, nt, apart, na, separated, ns);
         // A pair apart now and at the last pass has a zero spring and zero entries already:
         // only pairs that have just separated are cleared (writing zeros over zeros into the
         // scattered reverse entries costs a quarter of the stage; the split finds the pairs

@@ -30,10 +30,10 @@
 namespace intrude {
 
 struct WorldSettings {
-  double timestep = kPaperTimestep;  // s
+  double timestep = kPaperTimestep;   // s
   Vec3 gravity{0.0, 0.0, -kGravity};  // m/s^2
-  double skin = 0.0;                // Verlet skin, m (0: 0.25 * smallest diameter, set at setup)
-  int sort_every_rebuilds = 20;     // spatial sort of particle slots every N rebuilds (0: never)
+  double skin = 0.0;                  // Verlet skin, m (0: 0.25 * smallest diameter, set at setup)
+  int sort_every_rebuilds = 20;       // spatial sort of particle slots every N rebuilds (0: never)
   // Fill the contact batches eight pairs at a time from whole records (contact/batch_gather.hpp)
   // when the CPU has AVX-512 and all grains share a material. Results are the same either way
   // (bit for bit); off is for tests and measurements.
@@ -47,9 +47,9 @@ struct WorldSettings {
 
 // Wall-clock seconds spent per stage, accumulated (the LIGGGHTS Pair/Neigh/Modify breakdown).
 struct StageTimes {
-  double neighbor = 0.0;     // grid, lists, sorting, history transfer
-  double pair = 0.0;         // particle-particle contacts (kernel, in-block reduction)
-  double boundary = 0.0;     // wall and intruder contacts
+  double neighbor = 0.0;  // grid, lists, sorting, history transfer
+  double pair = 0.0;      // particle-particle contacts (kernel, in-block reduction)
+  double boundary = 0.0;  // wall and intruder contacts
   // Kicks and drift, and the reduction that adds the cross-block and boundary shares before
   // the second half kick.
   double integrate = 0.0;
@@ -151,7 +151,7 @@ class World {
   void size_records();
   void pack(std::size_t i);  // from the particle arrays
   void pack(std::size_t i, const Vec3& x, const Vec3& v, const Vec3& w);  // from held values
-  void pack_images();  // the image records from their owners' (after the owners')
+  void pack_images();     // the image records from their owners' (after the owners')
   void ensure_records();  // packs all records unless the kick and drift just did
 
   // What rebuilds and loads derive from the lists: boundary_offset_, pair_owner_,
@@ -184,8 +184,8 @@ class World {
   PairList pairs_;
   PairList spare_pairs_;  // the list before last: its buffers are reused by the next build
   PairListScratch pair_scratch_;
-  PeriodicImages images_;               // periodic worlds: the images of the current list
-  std::vector<Vec3> position_images_;   // working memory of rebuild: grains, then images
+  PeriodicImages images_;              // periodic worlds: the images of the current list
+  std::vector<Vec3> position_images_;  // working memory of rebuild: grains, then images
   std::vector<double> radius_images_;
   BoundaryList boundary_;
   mutable std::vector<std::uint8_t> boundary_flags_;  // working memory of build_boundary_list

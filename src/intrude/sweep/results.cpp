@@ -1,12 +1,12 @@
 // Sweep results: rows from summary.json, per-gap statistics over seeds, curves and tables.
 #include "intrude/sweep/results.hpp"
 
-#include "intrude/io/config.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
+
+#include "intrude/io/config.hpp"
 
 namespace intrude {
 
@@ -105,8 +105,11 @@ json curves_json(const std::map<std::string, CurveResult>& curves) {
     const CurveSummary& cs = c.summary;
     json points = json::array();
     for (const auto& p : c.points)
-      points.push_back({{"gap_over_d", p.gap_over_d}, {"work_J", p.work}, {"work_std_J", p.spread},
-                        {"seeds", p.seeds}, {"W_over_Wstar", p.work / cs.w_star},
+      points.push_back({{"gap_over_d", p.gap_over_d},
+                        {"work_J", p.work},
+                        {"work_std_J", p.spread},
+                        {"seeds", p.seeds},
+                        {"W_over_Wstar", p.work / cs.w_star},
                         {"W_over_A_J_per_m2", p.work / c.area}});
     out[name.empty() ? "all" : name] = {{"W_star_J", cs.w_star},
                                         {"peak_gap_over_d", cs.peak_gap_over_d},

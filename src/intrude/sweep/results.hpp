@@ -5,10 +5,9 @@
 #pragma once
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "intrude/sweep/sweep.hpp"
 
@@ -19,15 +18,15 @@ inline constexpr double kPlateauFromGapOverD = 11.0;
 
 // One finished case.
 struct CaseResult {
-  std::string name;                            // the case's directory name
-  std::map<std::string, std::string> varied;   // varied key -> value text
+  std::string name;                           // the case's directory name
+  std::map<std::string, std::string> varied;  // varied key -> value text
   std::string curve;  // "key=value,..." of the varied keys but the gap and bed.seed ("" if none)
   std::string seed;   // value text of bed.seed if it is varied, else ""
   double gap_over_d = 0.0;
-  double work = 0.0;        // J
-  double area = 0.0;        // m^2, rod_reference_area
+  double work = 0.0;  // J
+  double area = 0.0;  // m^2, rod_reference_area
   std::size_t particles = 0;
-  double wall_time = 0.0;   // s
+  double wall_time = 0.0;  // s
 };
 
 // s/d of a run from its resolved config (summary.json's "config"): intruders.gap_over_d as

@@ -2,6 +2,7 @@
 #include "intrude/sweep/sweep.hpp"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +10,6 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "intrude/io/config.hpp"
 #include "intrude/io/toml_reader.hpp"
@@ -50,7 +50,8 @@ SweepSpec parse_sweep(const std::string& toml_text, const std::string& source,
     spec.base = (std::filesystem::path(sweep_dir) / spec.base).string();
   std::string mode = "product";
   r.string("mode", mode);
-  if (mode != "product" && mode != "zip") fail("mode", "\"" + mode + "\"", "must be \"product\" or \"zip\"");
+  if (mode != "product" && mode != "zip")
+    fail("mode", "\"" + mode + "\"", "must be \"product\" or \"zip\"");
   spec.zip = mode == "zip";
   std::int64_t threads = 0, per_case = 1;
   r.integer("threads", threads, 0, 1024, "must be 0 (all cores) or 1..1024");
@@ -67,7 +68,8 @@ SweepSpec parse_sweep(const std::string& toml_text, const std::string& source,
            "unknown key; a sweep has base, mode, threads, threads_per_case, [vary] and [set]");
   if (!vary || !vary->is_table() || vary->as_table()->empty())
     fail("vary", vary ? describe(*vary) : "missing",
-         "must be a table of config keys to lists of values, e.g. \"intruders.gap_over_d\" = [0, 1, 2]");
+         "must be a table of config keys to lists of values, e.g. \"intruders.gap_over_d\" = [0, "
+         "1, 2]");
   for (const auto& [k, v] : *vary->as_table()) {
     const std::string key(k.str());
     if (v.is_table())
@@ -90,7 +92,8 @@ SweepSpec parse_sweep(const std::string& toml_text, const std::string& source,
   if (set) {
     if (!set->is_table()) fail("set", describe(*set), "must be a table of config keys to values");
     for (const auto& [k, v] : *set->as_table()) {
-      if (v.is_table()) fail("set." + std::string(k.str()), "a table", "write dotted config keys in quotes");
+      if (v.is_table())
+        fail("set." + std::string(k.str()), "a table", "write dotted config keys in quotes");
       spec.fixed.push_back(std::string(k.str()) + "=" + value_text(v));
     }
   }
@@ -156,7 +159,8 @@ CurveSummary summarize_curve(const std::vector<CurvePoint>& points_in, double pl
   CurveSummary s;
   if (points_in.empty()) return s;
   std::vector<CurvePoint> p = points_in;
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.gap_over_d < b.gap_over_d; });
+  std::sort(p.begin(), p.end(),
+            [](const auto& a, const auto& b) { return a.gap_over_d < b.gap_over_d; });
   std::size_t best = 0;
   for (std::size_t k = 1; k < p.size(); ++k)
     if (p[k].work > p[best].work) best = k;
@@ -164,7 +168,8 @@ CurveSummary summarize_curve(const std::vector<CurvePoint>& points_in, double pl
   s.peak_gap_over_d = p[best].gap_over_d;
   // Resolution: half the spacing to the neighbouring sampled gaps (the larger side).
   double resolution = 0.0;
-  if (best > 0) resolution = std::max(resolution, 0.5 * (p[best].gap_over_d - p[best - 1].gap_over_d));
+  if (best > 0)
+    resolution = std::max(resolution, 0.5 * (p[best].gap_over_d - p[best - 1].gap_over_d));
   if (best + 1 < p.size())
     resolution = std::max(resolution, 0.5 * (p[best + 1].gap_over_d - p[best].gap_over_d));
   // Bed-to-bed: standard deviation of the seeds' own peak locations.

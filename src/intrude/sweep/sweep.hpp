@@ -4,26 +4,25 @@
 #pragma once
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace intrude {
 
 struct SweepSpec {
-  std::string base;                     // path of the base run config
-  bool zip = false;                     // false: Cartesian product of the lists
-  std::vector<std::string> keys;        // varied keys, sorted by name (TOML tables are unordered)
+  std::string base;               // path of the base run config
+  bool zip = false;               // false: Cartesian product of the lists
+  std::vector<std::string> keys;  // varied keys, sorted by name (TOML tables are unordered)
   std::vector<std::vector<std::string>> values;  // TOML value text per key
-  std::vector<std::string> fixed;       // "key=value" applied to every case
-  int threads = 0;                      // total thread budget (0: all cores)
+  std::vector<std::string> fixed;                // "key=value" applied to every case
+  int threads = 0;                               // total thread budget (0: all cores)
   int threads_per_case = 1;
 };
 
 struct SweepCase {
-  std::string name;                     // directory name, e.g. "gap_over_d=3,seed=1"
-  std::vector<std::string> overrides;   // fixed + varied, as --set arguments
+  std::string name;                           // directory name, e.g. "gap_over_d=3,seed=1"
+  std::vector<std::string> overrides;         // fixed + varied, as --set arguments
   std::map<std::string, std::string> varied;  // key -> value text
 };
 
@@ -36,16 +35,16 @@ std::vector<SweepCase> expand_sweep(const SweepSpec& spec);
 // One point of a W(s/d) curve.
 struct CurvePoint {
   double gap_over_d;
-  double work;   // J, mean over bed seeds
-  double spread; // J, standard deviation over bed seeds (0 with one seed)
+  double work;    // J, mean over bed seeds
+  double spread;  // J, standard deviation over bed seeds (0 with one seed)
   int seeds;
 };
 
 struct CurveSummary {
-  double w_star = 0.0;         // largest mean W, J
+  double w_star = 0.0;  // largest mean W, J
   double peak_gap_over_d = 0.0;
   double peak_uncertainty = 0.0;  // in s/d: spacing resolution and bed-to-bed spread
-  double plateau = 0.0;        // mean W over s/d > plateau_from, J (0 if no such points)
+  double plateau = 0.0;           // mean W over s/d > plateau_from, J (0 if no such points)
   int plateau_points = 0;
   double peak_over_plateau = 0.0;
 };
