@@ -7,7 +7,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 formatter=clang-format-14
 command -v "$formatter" >/dev/null || { echo "format: $formatter not found (apt-get install clang-format-14)" >&2; exit 2; }
-mapfile -t files < <(git ls-files -- '*.cpp' '*.hpp')
+# The tracked sources; outside a git checkout (a source archive), the same folders by name.
+if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+  mapfile -t files < <(git ls-files -- '*.cpp' '*.hpp')
+else
+  mapfile -t files < <(find apps bench src tests tools -name '*.cpp' -o -name '*.hpp' | sort)
+fi
 if [ "${1:-}" = "--check" ]; then
   bad=()
   for f in "${files[@]}"; do
