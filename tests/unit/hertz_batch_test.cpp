@@ -76,7 +76,7 @@ std::vector<Case> random_cases(std::size_t count, std::uint64_t seed) {
     // Springs: zero, small (sticking) or long (sliding, rescaled).
     const int kind = static_cast<int>(c % 4);
     k.spring = kind == 0 ? Vec3{} : random_vec(rng, kind == 1 ? 1e-7 : 1e-4);
-    // The geometry exactly as World::compute_forces builds it.
+    // The geometry exactly as World::boundary_stage builds it.
     const double r = std::sqrt(norm2(k.d));
     const double rinv = 1.0 / r;
     k.geometry.normal = rinv * k.d;
@@ -146,7 +146,7 @@ TEST(HertzBatch, PartialBatchesMatchToo) {
     expect_bitwise_equal(count, 100 + count, sliding, sticking);
 }
 
-// Wall and rod contacts: the geometry World::compute_forces builds for a body (closest point
+// Wall and rod contacts: the geometry World::boundary_stage builds for a body (closest point
 // normal and distance, effective radius and mass of the grain, no lever or spin on the body).
 TEST(HertzBatch, WallKernelMatchesScalarKernelBitForBit) {
   std::mt19937_64 rng(11);

@@ -58,7 +58,7 @@ struct alignas(64) WallBatch {
 };
 
 // Lanes [0, batch.size), each bit for bit what hertz_history gives for the geometry
-// World::compute_forces builds for a body (effective radius R_i, effective mass m_i, lever
+// World::boundary_stage builds for a body (effective radius R_i, effective mass m_i, lever
 // R_i - delta/2 on the grain, none on the body).
 void hertz_wall_batch(WallBatch& batch, double dt);
 

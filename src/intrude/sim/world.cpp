@@ -34,14 +34,14 @@ void World::step(bool finish) {
   if (!ready_) setup();
   const double dt = settings.timestep;
   const auto t0 = Clock::now();
-  max_displacement2_ = kick_drift(0.5 * dt, dt);
+  const double max_displacement2 = kick_drift(0.5 * dt, dt);
   const double max_body_move = move_bodies(dt);
   time_ += dt;
   ++steps_;
   times_.integrate += seconds_since(t0);
 
   const double half_skin = 0.5 * settings.skin;
-  if (max_displacement2_ > half_skin * half_skin || max_body_move > half_skin) rebuild();
+  if (max_displacement2 > half_skin * half_skin || max_body_move > half_skin) rebuild();
   if (finish) {
     force_pass(dt, 0.5 * dt);
   } else {

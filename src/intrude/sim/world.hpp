@@ -167,7 +167,6 @@ class World {
   bool ready_ = false;            // setup() has run
   bool records_current_ = false;  // shape_ and motion_ hold the current state
   PendingWork pending_;
-  double max_displacement2_ = 0.0;
   BlockSchedule schedule_;
   StageTimes times_;
 
