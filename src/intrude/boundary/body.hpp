@@ -1,13 +1,19 @@
-// A rigid boundary body (wall or intruder): shape, material, prescribed velocity, and the force
-// and torque the particles exert on it, summed from its contacts each step. The step sees a body
+// A rigid boundary body (wall or intruder): shape, material, pose and motion, and the force and
+// torque the particles exert on it, summed from its contacts each step. The step sees a body
 // only through surface_at() (contacts) and advance() (motion): a new shape or a triangle mesh
 // plugs in behind these two without touching the step.
+//
+// Pose: the shape is stored as placed with the identity orientation; `orientation` turns it
+// about `reference` (the shape and `reference` translate together). A query point x is taken
+// back to the unturned placement, x' = reference + q*(x - reference), the shape's closest point
+// found there, and its normal turned forward.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "intrude/boundary/motion.hpp"
 #include "intrude/boundary/shapes.hpp"
 
 namespace intrude {
@@ -22,25 +28,35 @@ struct Body {
   std::string name;
   Shape shape;
   std::uint32_t material = 0;
-  Vec3 velocity;   // prescribed translation velocity, m/s
-  Vec3 reference;  // the shape's position (plane point, rod centre); torques are about it, m
-  Vec3 force;      // force of the particles on the body, N
-  Vec3 torque;     // torque of the particles about `reference`, N m
-  double moved_since_build = 0.0;  // distance travelled since the last neighbour rebuild, m
+  Vec3 velocity;          // of the reference point, m/s
+  Vec3 angular_velocity;  // rad/s, world frame
+  Vec3 reference;         // the shape's position (plane point, rod centre); torques are about it, m
+  Quat orientation;       // of the body about `reference`, from the shape as stored
+  Motion motion;          // what sets velocity and angular_velocity (motion.hpp)
+  Vec3 force;             // force of the particles on the body, N
+  Vec3 torque;            // torque of the particles about `reference`, N m
+  // Largest distance of a surface point from `reference`, m (what a turn moves the surface by;
+  // set by World::add_body when 0).
+  double extent = 0.0;
+  double moved_since_build = 0.0;  // farthest any surface point moved since the last rebuild, m
 
   // What a grain's contact needs of the body at the grain's centre x: the signed distance and
-  // outward normal of the closest surface point, and that point's velocity.
+  // outward normal of the closest surface point, and that point's velocity v + w x r.
   SurfaceContact surface_at(const Vec3& x) const {
-    const SurfacePoint sp = closest_point(shape, x);
-    return {sp.distance, sp.normal, velocity};  // translation only: every point moves alike
+    const SurfacePoint sp = orientation.is_identity() ? closest_point(shape, x) : turned_closest(x);
+    if (angular_velocity == Vec3{}) return {sp.distance, sp.normal, velocity};
+    const Vec3 r = x - sp.distance * sp.normal - reference;
+    return {sp.distance, sp.normal, velocity + cross(angular_velocity, r)};
   }
-  // Moves the body over one time step dt with its prescribed velocity.
-  void advance(double dt) {
-    if (velocity == Vec3{}) return;
-    const Vec3 dx = dt * velocity;
-    translate(shape, dx);
-    reference += dx;
-    moved_since_build += norm(dx);
+  // Moves the body over the time step [time, time + dt]: its motion sets the velocities for
+  // the step, then the pose advances with them.
+  void advance(double dt, double time);
+
+ private:
+  SurfacePoint turned_closest(const Vec3& x) const {
+    SurfacePoint sp = closest_point(shape, reference + rotate_inverse(orientation, x - reference));
+    sp.normal = rotate(orientation, sp.normal);
+    return sp;
   }
 };
 

@@ -1,10 +1,13 @@
 // Rigid boundary shapes as "distance and outward normal at the closest point" queries:
-// infinite planes (container walls) and finite rods with axis along x (square prisms and
-// cylinders with flat end caps). Closest points cover faces, edges, corners and end caps.
+// infinite planes (container walls), boxes (the square rods, plates), cylinders with axis along
+// x and flat end caps, spheres and cones with axis along x. Closest points cover faces, edges,
+// corners, end caps, rims and tips; a body's orientation turns any of them (body.hpp).
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <type_traits>
 #include <variant>
 
 #include "intrude/core/vec3.hpp"
@@ -73,10 +76,76 @@ struct Cylinder {
   }
 };
 
-using Shape = std::variant<Plane, Prism, Cylinder>;
+struct Sphere {
+  Vec3 center;
+  double radius;
+  SurfacePoint closest(const Vec3& x) const {
+    const Vec3 d = x - center;
+    const double rho = norm(d);
+    if (rho > 0.0) return {rho - radius, (1.0 / rho) * d};
+    return {-radius, {0.0, 0.0, 1.0}};  // at the centre: any direction
+  }
+};
+
+// Solid cone with its axis along x: base disc of `radius` centred at `center`, tip at
+// center + height x. The closest point is found in the half plane through the axis and x
+// (axial coordinate u, radial rho >= 0), on the base segment or the slant.
+struct Cone {
+  Vec3 center;
+  double radius;
+  double height;
+  SurfacePoint closest(const Vec3& x) const {
+    const Vec3 d = x - center;
+    const double u = d.x, rho = std::sqrt(d.y * d.y + d.z * d.z);
+    const double ey = rho > 0.0 ? d.y / rho : 0.0, ez = rho > 0.0 ? d.z / rho : 1.0;
+    // Base segment (u = 0, 0 <= rho <= R).
+    const double rb = std::clamp(rho, 0.0, radius);
+    double bu = u, br = rho - rb;
+    double best2 = bu * bu + br * br;
+    double cu = 0.0, cr = rb;  // closest point (u, rho)
+    // Slant from (0, R) to (H, 0).
+    const double L2 = radius * radius + height * height;
+    const double t = std::clamp((u * height - (rho - radius) * radius) / L2, 0.0, 1.0);
+    const double su = t * height, sr = radius * (1.0 - t);
+    const double s2 = (u - su) * (u - su) + (rho - sr) * (rho - sr);
+    if (s2 < best2) best2 = s2, cu = su, cr = sr;
+    const double dist = std::sqrt(best2);
+    const bool inside = u > 0.0 && u < height && rho < radius * (1.0 - u / height);
+    if (dist > 0.0) {
+      const double s = inside ? -1.0 : 1.0;
+      const double nu = s * (u - cu) / dist, nr = s * (rho - cr) / dist;
+      return {s * dist, {nu, nr * ey, nr * ez}};
+    }
+    // On the surface: the face's normal (base or slant).
+    if (cu == 0.0 && cr < radius) return {0.0, {-1.0, 0.0, 0.0}};
+    const double l = std::sqrt(L2);
+    return {0.0, {radius / l, height / l * ey, height / l * ez}};
+  }
+};
+
+using Shape = std::variant<Plane, Prism, Cylinder, Sphere, Cone>;
 
 inline SurfacePoint closest_point(const Shape& s, const Vec3& x) {
   return std::visit([&](const auto& shape) { return shape.closest(x); }, s);
+}
+
+// The largest distance of a point of the shape from `p` (an upper bound; infinite for a plane).
+inline double extent_about(const Shape& s, const Vec3& p) {
+  return std::visit(
+      [&](const auto& shape) -> double {
+        using T = std::decay_t<decltype(shape)>;
+        if constexpr (std::is_same_v<T, Plane>) {
+          return std::numeric_limits<double>::infinity();
+        } else {
+          const double c = norm(shape.center - p);
+          if constexpr (std::is_same_v<T, Prism>) return c + norm(shape.half);
+          if constexpr (std::is_same_v<T, Cylinder>)
+            return c + std::hypot(shape.radius, shape.half_length);
+          if constexpr (std::is_same_v<T, Sphere>) return c + shape.radius;
+          if constexpr (std::is_same_v<T, Cone>) return c + std::hypot(shape.radius, shape.height);
+        }
+      },
+      s);
 }
 
 // Moves a shape rigidly by dx (planes, prisms and cylinders translate their reference point).

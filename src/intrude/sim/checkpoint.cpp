@@ -1,6 +1,7 @@
-// The World's state on disk and its fingerprint: the binary checkpoint (format "INRPCK03": the
-// full state, lists and contact history, so that a restored run continues bit for bit) and an
-// FNV-1a checksum over every evolving array.
+// The World's state on disk and its fingerprint: the binary checkpoint (format "INRPCK04": the
+// full state, lists and contact history, so that a restored run continues bit for bit; format
+// 03, the same without the bodies' orientation and motion state, is still read) and an FNV-1a
+// checksum over every evolving array.
 #include <istream>
 #include <ostream>
 #include <stdexcept>
@@ -33,7 +34,8 @@ using binary::get_vec;
 using binary::put;
 using binary::put_vec;
 
-constexpr std::uint64_t kCheckpointMagic = 0x33304b4350524e49ull;  // "INRPCK03"
+constexpr std::uint64_t kCheckpointMagic03 = 0x33304b4350524e49ull;  // "INRPCK03"
+constexpr std::uint64_t kCheckpointMagic = 0x34304b4350524e49ull;    // "INRPCK04"
 
 }  // namespace
 
@@ -52,6 +54,9 @@ std::uint64_t World::state_checksum() const {
   for (const Body& b : bodies) {
     f.bytes(&b.force, sizeof(Vec3));
     f.bytes(&b.reference, sizeof(Vec3));
+    f.bytes(&b.orientation, sizeof(Quat));
+    f.bytes(&b.velocity, sizeof(Vec3));
+    f.bytes(&b.angular_velocity, sizeof(Vec3));
   }
   f.bytes(&time_, sizeof(time_));
   return f.h;
@@ -111,6 +116,11 @@ void World::save(std::ostream& out) const {
     put(out, b.force);
     put(out, b.torque);
     put(out, b.moved_since_build);
+    put(out, b.orientation);
+    put(out, b.angular_velocity);
+    put(out, b.motion.segment);
+    put(out, static_cast<std::uint32_t>(b.motion.segment_started));
+    put(out, b.motion.pivot_now);
   }
 }
 
@@ -120,7 +130,8 @@ void World::load(std::istream& in) {
   pending_ = {};  // the loaded state is a finished step
   std::uint64_t magic = 0;
   get(in, magic);
-  if (magic != kCheckpointMagic) throw std::runtime_error("not an intrude checkpoint");
+  if (magic != kCheckpointMagic && magic != kCheckpointMagic03)
+    throw std::runtime_error("not an intrude checkpoint");
   get(in, time_);
   get(in, steps_);
   get(in, rebuilds_);
@@ -187,6 +198,16 @@ void World::load(std::istream& in) {
     get(in, b.force);
     get(in, b.torque);
     get(in, b.moved_since_build);
+    if (magic == kCheckpointMagic03) continue;  // unturned bodies with constant velocity
+    get(in, b.orientation);
+    get(in, b.angular_velocity);
+    std::uint32_t started = 0;
+    get(in, b.motion.segment);
+    get(in, started);
+    b.motion.segment_started = started != 0;
+    get(in, b.motion.pivot_now);
+    if (!b.motion.segments.empty() && b.motion.segment >= b.motion.segments.size())
+      throw std::runtime_error("checkpoint is corrupt (motion segment of body '" + b.name + "')");
   }
   if (contact_force_.size() != pairs_.pairs() || boundary_force_.size() != boundary_.size())
     throw std::runtime_error("checkpoint is corrupt (contact arrays)");

@@ -26,6 +26,7 @@ void World::setup() {
 
 void World::add_body(Body body) {
   finish_step();
+  if (body.extent == 0.0) body.extent = extent_about(body.shape, body.reference);
   bodies.push_back(std::move(body));
   if (ready_) rebuild();
 }
@@ -54,7 +55,7 @@ void World::step(bool finish) {
 double World::move_bodies(double dt) {
   double max_move = 0.0;
   for (Body& b : bodies) {
-    b.advance(dt);
+    b.advance(dt, time_);
     max_move = std::max(max_move, b.moved_since_build);
   }
   return max_move;
