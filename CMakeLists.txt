@@ -56,11 +56,11 @@ intrude_module(sim SOURCES src/intrude/sim/world.cpp src/intrude/sim/block_sched
                src/intrude/sim/checkpoint.cpp
                DEPS intrude_neighbor intrude_boundary intrude_contact)
 intrude_module(scene SOURCES src/intrude/scene/bed.cpp src/intrude/scene/deposit.cpp src/intrude/scene/intrusion.cpp
-               src/intrude/scene/measure.cpp
-               DEPS intrude_sim)
+               src/intrude/scene/measure.cpp src/intrude/scene/bodies.cpp
+               DEPS intrude_sim fmt::fmt)
 intrude_module(analysis SOURCES src/intrude/analysis/snapshot.cpp src/intrude/analysis/fields.cpp
                DEPS intrude_sim)
-intrude_module(io SOURCES src/intrude/io/config.cpp src/intrude/io/config_schema.cpp
+intrude_module(io SOURCES src/intrude/io/config.cpp src/intrude/io/config_schema.cpp src/intrude/io/body_spec.cpp
                src/intrude/io/scene_file.cpp
                src/intrude/io/files.cpp src/intrude/io/progress.cpp
                src/intrude/io/toml_reader.cpp src/intrude/io/vtk.cpp

@@ -17,6 +17,7 @@
 #include "intrude/run/checkpoint.hpp"
 #include "intrude/run/outputs.hpp"
 #include "intrude/scene/bed.hpp"
+#include "intrude/scene/bodies.hpp"
 #include "intrude/scene/intrusion.hpp"
 #include "intrude/scene/measure.hpp"
 
@@ -148,6 +149,47 @@ void print_results(const fs::path& out, const World& world, const BedStats& bed,
   fmt::print("results in {}\n", out.string());
 }
 
+void print_bodies_results(const fs::path& out, const World& world, const BedStats& bed, bool cached,
+                          const BodiesResult& res, int threads) {
+  const double pss =
+      res.wall_time > 0 ? double(world.particles.size()) * double(res.steps) / res.wall_time : 0.0;
+  fmt::print("particles {}  packing fraction {:.4f}  surface {:.2f} mm  bed {}\n",
+             world.particles.size(), bed.packing_fraction, bed.surface_height * 1e3,
+             cached ? "from cache" : fmt::format("prepared in {:.1f} s", bed.wall_time));
+  fmt::print(
+      "{:.4g} s simulated (stopped by {}): {} steps in {:.1f} s ({:.3g} particle-steps/s, "
+      "{} threads)\n",
+      res.duration, res.stopped_by, res.steps, res.wall_time, pss, threads);
+  for (const BodyRecord& b : res.bodies)
+    fmt::print("{}: W = {:.6g} J  peak |F| {:.4g} N  depth {:.2f} mm (deepest {:.2f} mm)\n", b.name,
+               b.samples.back().work, b.peak_force, b.samples.back().depth * 1e3,
+               b.max_depth * 1e3);
+  fmt::print("results in {}\n", out.string());
+}
+
+// A run of [[intruders]]: the settled bed, the bodies over its surface, bodies/NAME.csv.
+int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, bool quiet) {
+  ProgressPrinter progress(!quiet);
+  const fs::path snapshot_dir = out / "snapshots";
+  World world = make_container(cfg);
+  CheckpointedBed bed;
+  bed.cached = settled_bed(cfg, world, bed.stats, progress, out);
+  write_text_atomically(out / "bed.csv", bed_csv(world.particles));
+  if (cfg.output.snapshots) save_snapshot(snapshot_dir, world, cfg, nullptr, 0.0, "rest");
+  const PlacedBodies placed = add_bodies(world, cfg, bed.stats.surface_height);
+  warn_about_packing(cfg, bed.stats);
+  const BodiesResult res = run_bodies(
+      world, cfg, placed, bed.stats.surface_height, [&](const Progress& p) { progress(p); },
+      [&](const World& w, double depth, const std::string& label) {
+        if (cfg.output.snapshots) save_snapshot(snapshot_dir, w, cfg, nullptr, depth, label);
+      });
+  progress.finish();
+  if (cfg.output.snapshots) write_snapshot_series(snapshot_dir);
+  write_bodies_outputs(out, cfg, bed.stats, bed.cached, res, run_figures(world, threads));
+  print_bodies_results(out, world, bed.stats, bed.cached, res, threads);
+  return 0;
+}
+
 }  // namespace
 
 int run_command(const RunOptions& o) {
@@ -155,6 +197,7 @@ int run_command(const RunOptions& o) {
   const fs::path out = output_directory(o);
   if (cfg.run.threads > 0) omp_set_num_threads(cfg.run.threads);
   const int threads = omp_get_max_threads();
+  if (!cfg.bodies.empty()) return run_bodies_command(cfg, out, threads, o.quiet);
 
   ProgressPrinter progress(!o.quiet);
   const std::string fp = run_fingerprint(cfg);

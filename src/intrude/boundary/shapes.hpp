@@ -148,6 +148,35 @@ inline double extent_about(const Shape& s, const Vec3& p) {
       s);
 }
 
+// The point of the shape farthest along the unit direction u (its support point).
+inline Vec3 support(const Shape& s, const Vec3& u) {
+  const auto radial = [](const Vec3& d) {  // the unit part of d normal to x (any if none)
+    const double r = std::hypot(d.y, d.z);
+    return r > 0.0 ? Vec3{0.0, d.y / r, d.z / r} : Vec3{0.0, 0.0, 1.0};
+  };
+  return std::visit(
+      [&](const auto& shape) -> Vec3 {
+        using T = std::decay_t<decltype(shape)>;
+        const auto sgn = [](double v) { return v >= 0.0 ? 1.0 : -1.0; };
+        if constexpr (std::is_same_v<T, Plane>) {
+          return shape.point - std::numeric_limits<double>::infinity() * shape.normal;
+        } else if constexpr (std::is_same_v<T, Prism>) {
+          return shape.center +
+                 Vec3{sgn(u.x) * shape.half.x, sgn(u.y) * shape.half.y, sgn(u.z) * shape.half.z};
+        } else if constexpr (std::is_same_v<T, Cylinder>) {
+          return shape.center + Vec3{sgn(u.x) * shape.half_length, 0.0, 0.0} +
+                 shape.radius * radial(u);
+        } else if constexpr (std::is_same_v<T, Sphere>) {
+          return shape.center + shape.radius * u;
+        } else {  // Cone: the tip or a point of the base rim
+          const Vec3 tip = shape.center + Vec3{shape.height, 0.0, 0.0};
+          const Vec3 rim = shape.center + shape.radius * radial(u);
+          return dot(tip, u) >= dot(rim, u) ? tip : rim;
+        }
+      },
+      s);
+}
+
 // Moves a shape rigidly by dx (planes, prisms and cylinders translate their reference point).
 inline void translate(Shape& s, const Vec3& dx) {
   std::visit(

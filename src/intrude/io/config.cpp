@@ -7,10 +7,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "intrude/core/version.hpp"
+#include "intrude/io/body_spec.hpp"
 #include "intrude/io/config_schema.hpp"
 #include "intrude/io/toml_reader.hpp"
 
@@ -109,8 +111,18 @@ json read_value(const KeyDef& k, const toml::node& n) {
 }
 
 // A validated RunConfig from a table of config keys: the given keys, then the defaults taken
-// from other keys or derived, then the rules between keys.
-RunConfig resolve(const toml::table& root) {
+// from other keys or derived, then the rules between keys; `[[intruders]]` tables (an array
+// where the paper's rods have the table [intruders]) are read by io/body_spec.cpp, relative
+// mesh paths from `base_dir`.
+RunConfig resolve(const toml::table& given_root, const std::string& base_dir = "") {
+  const toml::node* bodies = given_root.get("intruders");
+  if (bodies && !bodies->is_array()) bodies = nullptr;
+  toml::table without_bodies;
+  if (bodies) {
+    without_bodies = given_root;
+    without_bodies.erase("intruders");
+  }
+  const toml::table& root = bodies ? without_bodies : given_root;
   check_keys_known(root, "");
   RunConfig c;
   GivenKeys given;
@@ -126,7 +138,22 @@ RunConfig resolve(const toml::table& root) {
     else if (k.derive)
       k.derive(c, given);
   }
-  for (const KeyRelation& r : config_relations()) r.check(c, given);
+  for (const KeyRelation& r : config_relations())
+    if (!bodies || !r.key.starts_with("intruders.")) r.check(c, given);
+  if (bodies) {
+    c.bodies = read_body_specs(*bodies->as_array(), base_dir, c.container);
+    const double floor_gap = c.container.fill_height - 2.0 * c.particles.largest_diameter();
+    for (std::size_t i = 0; i < c.bodies.size(); ++i)
+      if (c.bodies[i].depth >= floor_gap)
+        fail(fmt::format("intruders[{}].depth", i), fmt::format("{}", c.bodies[i].depth),
+             fmt::format("must leave at least two particle diameters above the floor: < {} m "
+                         "(container.fill_height - 2 d)",
+                         floor_gap));
+    if (c.run.duration == 0.0 && std::none_of(c.bodies.begin(), c.bodies.end(),
+                                              [](const BodySpec& b) { return b.depth > 0; }))
+      fail("run.duration", "0",
+           "must be > 0 (s) when no [[intruders]] body has a depth at which the run ends");
+  }
   return c;
 }
 
@@ -194,7 +221,11 @@ void put(toml::table& t, const std::string& key, const json& v) {
 }
 
 void put(toml::array& a, const json& v) {
-  if (v.is_number_float())
+  if (v.is_object()) {
+    toml::table sub;
+    for (const auto& [k, e] : v.items()) put(sub, k, e);
+    a.push_back(std::move(sub));
+  } else if (v.is_number_float())
     a.push_back(v.get<double>());
   else if (v.is_number_integer())
     a.push_back(v.get<std::int64_t>());
@@ -212,7 +243,7 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
                            const std::vector<std::string>& overrides) {
   toml::table root = parse_toml(toml_text, source, "config");
   for (const auto& o : overrides) apply_override(root, o);
-  return resolve(root);
+  return resolve(root, std::filesystem::path(source).parent_path().string());
 }
 
 RunConfig load_run_config(const std::string& path, const std::vector<std::string>& overrides) {
@@ -225,8 +256,16 @@ RunConfig load_run_config(const std::string& path, const std::vector<std::string
 
 nlohmann::json config_to_json(const RunConfig& c) {
   json j = json::object();
-  for (const KeyDef& k : config_keys())
+  const bool bodies = !c.bodies.empty();
+  for (const KeyDef& k : config_keys()) {
+    if (bodies && k.section() == "intruders") continue;  // [[intruders]] replace the rods
     if (k.is_written(c)) j[std::string(k.section())][std::string(k.name())] = k.value(c);
+  }
+  if (bodies) {
+    json list = json::array();
+    for (const BodySpec& b : c.bodies) list.push_back(body_spec_to_json(b));
+    j["intruders"] = list;
+  }
   return j;
 }
 
@@ -244,9 +283,22 @@ std::string config_to_toml(const RunConfig& c) {
   out << "# intruders.gap is in metres (= " << c.intruders.gap / c.particles.mean_diameter()
       << " mean particle diameters)\n";
   for (const auto& [section, table] : j.items()) {
+    if (table.is_array()) continue;  // [[intruders]], after the sections
     out << "\n[" << section << "]\n";
     for (const auto& [k, v] : table.items()) out << k << " = " << toml_value_text(v) << "\n";
   }
+  const auto body_table = [&](const std::string& name, const json& t) {
+    out << "\n[[" << name << "]]\n";
+    for (const auto& [k, v] : t.items())
+      if (!(v.is_array() && !v.empty() && v.front().is_object()))
+        out << k << " = " << toml_value_text(v) << "\n";
+  };
+  if (j.contains("intruders") && j["intruders"].is_array())
+    for (const json& b : j["intruders"]) {
+      body_table("intruders", b);
+      if (b.contains("segments"))
+        for (const json& seg : b["segments"]) body_table("intruders.segments", seg);
+    }
   return out.str();
 }
 
@@ -254,7 +306,7 @@ nlohmann::json without_run_environment(nlohmann::json j) {
   for (const KeyDef& k : config_keys()) {
     if (!(k.flags & (kEnvironment | kRedundant))) continue;
     const auto s = j.find(std::string(k.section()));
-    if (s != j.end()) s->erase(std::string(k.name()));
+    if (s != j.end() && s->is_object()) s->erase(std::string(k.name()));
   }
   return j;
 }

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <sstream>
 
+#include "intrude/io/body_spec.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/io/toml_reader.hpp"
 #include "intrude/scene/bed.hpp"
@@ -423,6 +424,13 @@ const KeyDef kKeys[] = {
      .help = "wall time between checkpoints; 0: none",
      .flags = kEnvironment,
      .access = field<&RunConfig::run, &RunSpec::checkpoint_interval>()},
+    {.key = "run.duration",
+     .type = KeyType::kNumber,
+     .unit = "s",
+     .allowed = kNonNegative,
+     .help = "simulated time of a run of [[intruders]]; 0: until a body reaches its depth",
+     .access = field<&RunConfig::run, &RunSpec::duration>(),
+     .written = [](const RunConfig& c) { return c.run.duration != 0.0; }},
 
     // [output]
     {.key = "output.snapshots",
@@ -762,6 +770,15 @@ std::string config_reference_markdown() {
   out << "\n## Rules between keys\n\n"
          "Checked after every key is read; the error names the first key.\n\n";
   for (const KeyRelation& r : kRelations) out << "- `" << r.key << "`: " << r.rule << "\n";
+  out << "\n## [[intruders]]: bodies of any shape and motion\n\n"
+         "Instead of the table `[intruders]` (the paper's two rods), a config may give one or\n"
+         "more `[[intruders]]` tables, one body each (src/intrude/io/body_spec.cpp); the keys\n"
+         "of `[intruders]` and their rules then do not apply. Each body has a material of its\n"
+         "own with the grains, is placed with its lowest point `position[2]` above the free\n"
+         "surface of the settled bed (an error if it would start overlapping a grain), and\n"
+         "writes `bodies/NAME.csv`. The run ends when a body with a `depth` reaches it, or after\n"
+         "`run.duration` (one of the two is required). A key of another shape is an error.\n\n"
+      << body_keys_markdown();
   return out.str();
 }
 

@@ -124,6 +124,71 @@ void write_run_outputs(const fs::path& dir, const RunConfig& cfg, const BedStats
                         run_summary_json(cfg, bed, bed_cached, res, figures).dump(2) + "\n");
 }
 
+std::string body_csv(const BodyRecord& body) {
+  std::string s =
+      "# force, torque: of the grains on the body (N, N m; torque about the reference point); "
+      "work: done by the body on the grains, -integral of (F.v + T.w) dt (J); depth: of the "
+      "lowest point below the free surface (m); z up\n"
+      "time_s,x_m,y_m,z_m,qw,qx,qy,qz,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,fx_N,fy_N,"
+      "fz_N,tx_N_m,ty_N_m,tz_N_m,depth_m,work_J\n";
+  for (const BodySample& b : body.samples)
+    s += fmt::format(
+        "{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},"
+        "{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
+        b.time, b.position.x, b.position.y, b.position.z, b.orientation.w, b.orientation.x,
+        b.orientation.y, b.orientation.z, b.velocity.x, b.velocity.y, b.velocity.z,
+        b.angular_velocity.x, b.angular_velocity.y, b.angular_velocity.z, b.force.x, b.force.y,
+        b.force.z, b.torque.x, b.torque.y, b.torque.z, b.depth, b.work);
+  return s;
+}
+
+json bodies_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cached,
+                         const BodiesResult& res, const RunFigures& f) {
+  const double n = static_cast<double>(f.particles);
+  const double pss = res.wall_time > 0 ? n * double(res.steps) / res.wall_time : 0.0;
+  json bodies = json::array();
+  for (const BodyRecord& b : res.bodies) {
+    const BodySample& last = b.samples.back();
+    bodies.push_back({{"name", b.name},
+                      {"work_J", last.work},
+                      {"peak_force_N", b.peak_force},
+                      {"max_depth_m", b.max_depth},
+                      {"final_depth_m", last.depth},
+                      {"final_position_m", {last.position.x, last.position.y, last.position.z}},
+                      {"file", "bodies/" + b.name + ".csv"}});
+  }
+  json bed_summary = bed_stats_json(bed);
+  bed_summary["cached"] = bed_cached;
+  bed_summary["packing_fraction_target"] = cfg.bed.packing_fraction;
+  bed_summary["cache_key"] = bed_cache_key(cfg);
+  return {{"program", "intrude"},
+          {"version", kVersion},
+          {"bodies", bodies},
+          {"stopped_by", res.stopped_by},
+          {"duration_s", res.duration},
+          {"particles", f.particles},
+          {"packing_fraction", bed.packing_fraction},
+          {"surface_height_m", bed.surface_height},
+          {"steps", res.steps},
+          {"wall_time_s", res.wall_time},
+          {"particle_steps_per_second", pss},
+          {"threads", f.threads},
+          {"memory_bytes", f.memory_bytes},
+          {"stage_times", stage_times_json(res.stage_times)},
+          {"bed", bed_summary},
+          {"config", config_to_json(cfg)}};
+}
+
+void write_bodies_outputs(const fs::path& dir, const RunConfig& cfg, const BedStats& bed,
+                          bool bed_cached, const BodiesResult& res, const RunFigures& figures) {
+  fs::create_directories(dir / "bodies");
+  for (const BodyRecord& b : res.bodies)
+    write_text_atomically(dir / "bodies" / (b.name + ".csv"), body_csv(b));
+  write_text_atomically(dir / "config.toml", config_to_toml(cfg));
+  write_text_atomically(dir / "summary.json",
+                        bodies_summary_json(cfg, bed, bed_cached, res, figures).dump(2) + "\n");
+}
+
 BedCacheEntry bed_cache_entry(const RunConfig& cfg) {
   const std::string key = bed_cache_key(cfg);
   const fs::path dir = bed_cache_directory(cfg.bed.cache_dir);

@@ -10,6 +10,7 @@
 
 #include "intrude/analysis/snapshot.hpp"
 #include "intrude/scene/bed.hpp"
+#include "intrude/scene/bodies.hpp"
 #include "intrude/scene/intrusion.hpp"
 
 namespace intrude {
@@ -44,6 +45,18 @@ nlohmann::json run_summary_json(const RunConfig& cfg, const BedStats& bed, bool 
 // summary.json exists), each atomically.
 void write_run_outputs(const std::filesystem::path& dir, const RunConfig& cfg, const BedStats& bed,
                        bool bed_cached, const IntrusionResult& res, const RunFigures& figures);
+
+// bodies/NAME.csv of a run of [[intruders]]: a comment line with the sign convention, a header,
+// one line per sample (%.9g; orientation as a quaternion).
+std::string body_csv(const BodyRecord& body);
+// summary.json of a run of [[intruders]]: per body its work, peak force, depth; the bed; the
+// config.
+nlohmann::json bodies_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cached,
+                                   const BodiesResult& res, const RunFigures& figures);
+// Writes bodies/NAME.csv for every body, config.toml and then summary.json, atomically.
+void write_bodies_outputs(const std::filesystem::path& dir, const RunConfig& cfg,
+                          const BedStats& bed, bool bed_cached, const BodiesResult& res,
+                          const RunFigures& figures);
 
 // A bed cache entry: the settled world (World::save) and its metadata (version, the key's
 // material and the bed record).

@@ -4,6 +4,7 @@
 // io/config_schema.cpp; scene/ turns them into a World.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -99,6 +100,7 @@ struct RunSpec {
   double skin_over_d = 0.25;           // Verlet skin in smallest diameters
   double max_timestep_fraction = 0.2;  // of the Rayleigh time
   double checkpoint_interval = 300.0;  // s of wall time between checkpoints (0: none)
+  double duration = 0.0;  // s of simulated time of a run of [[intruders]] (0: until a depth)
   bool operator==(const RunSpec&) const = default;
 };
 
@@ -109,11 +111,52 @@ struct OutputSpec {
   bool operator==(const OutputSpec&) const = default;
 };
 
+// One intruder of a `[[intruders]]` config: a shape or a mesh, its placement, its own material
+// with the grains and its motion (src/intrude/io/body_spec.cpp reads it; scene/bodies.hpp
+// places and runs it).
+enum class BodyShape { kBox, kCylinder, kSphere, kCone, kPlate, kMesh };
+
+struct SegmentSpec {
+  double duration = 0.0;  // s (0 in the last segment: for ever)
+  std::array<double, 3> velocity{};
+  std::array<double, 3> angular_velocity{};  // rad/s
+  bool has_pivot = false;
+  std::array<double, 3> pivot{};  // m, world, at the segment's start
+  bool operator==(const SegmentSpec&) const = default;
+};
+
+struct BodySpec {
+  std::string name;
+  BodyShape shape = BodyShape::kBox;
+  std::array<double, 3> size{0.05, 0.005, 0.005};  // box: full edges along x, y, z; plate: x, y
+  double thickness = 1e-3;                         // plate, m (its normal is local z)
+  double radius = 2.5e-3;                          // cylinder, sphere, cone, m
+  double length = 0.05;                            // cylinder, m
+  double height = 0.01;                            // cone, from base to tip, m
+  std::array<double, 3> axis{1.0, 0.0, 0.0};       // cylinder and cone axis (cone: base to tip)
+  std::string mesh;                                // mesh file (STL, OBJ)
+  double scale = 1.0;                              // mesh
+  // Orientation as axis and angle (degrees), applied after the axis above.
+  std::array<double, 4> orientation{0.0, 0.0, 1.0, 0.0};
+  // x, y of the reference point (m), and the height of the body's lowest point above the free
+  // surface of the settled bed (m); x and y default to the container's centre.
+  std::array<double, 3> position{0.125, 0.125, 0.5e-3};
+  std::array<double, 3> velocity{};
+  std::array<double, 3> angular_velocity{};  // rad/s
+  std::vector<SegmentSpec> segments;         // replace velocity/angular_velocity when given
+  double depth = 0.0;  // m below the free surface of its lowest point that ends the run (0: none)
+  SurfaceMaterialSpec material;
+  bool operator==(const BodySpec&) const = default;
+};
+
 struct RunConfig {
   ParticleSpec particles;
   ContainerSpec container;
   SurfaceMaterialSpec walls;
   IntruderSpec intruders;
+  // `[[intruders]]`: any number of bodies of any shape and motion; when given, they replace the
+  // paper's two rods of `[intruders]`.
+  std::vector<BodySpec> bodies;
   BedSpec bed;
   RunSpec run;
   OutputSpec output;

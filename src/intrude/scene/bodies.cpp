@@ -1,0 +1,225 @@
+// Placing `[[intruders]]` bodies over a bed and running them (bodies.hpp).
+#include "intrude/scene/bodies.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace intrude {
+
+namespace {
+
+Vec3 vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+
+// Lowest point below the free surface (positive down).
+double depth_of(const Body& b, double surface_height) { return surface_height - lowest_point(b); }
+
+}  // namespace
+
+Body make_body(const BodySpec& spec, std::uint32_t material, double time) {
+  Body b;
+  b.name = spec.name;
+  b.material = material;
+  const Vec3 c{spec.position[0], spec.position[1], 0.0};
+  Quat axis_turn;  // from the shapes' own axis (x) to the spec's
+  switch (spec.shape) {
+    case BodyShape::kBox:
+    case BodyShape::kPlate:
+      b.shape = Prism{c, 0.5 * vec(spec.size)};
+      break;
+    case BodyShape::kCylinder:
+      b.shape = Cylinder{c, spec.radius, 0.5 * spec.length};
+      break;
+    case BodyShape::kSphere:
+      b.shape = Sphere{c, spec.radius};
+      break;
+    case BodyShape::kCone:
+      b.shape = Cone{c, spec.radius, spec.height};
+      break;
+    case BodyShape::kMesh:
+      throw std::invalid_argument("config error: intruders: body '" + spec.name +
+                                  "': mesh bodies are not available in this build");
+  }
+  if (spec.shape == BodyShape::kCylinder || spec.shape == BodyShape::kCone) {
+    const Vec3 a = vec(spec.axis);
+    axis_turn = rotation_between({1.0, 0.0, 0.0}, (1.0 / norm(a)) * a);
+  }
+  const auto& o = spec.orientation;
+  b.orientation = normalized(from_axis_angle({o[0], o[1], o[2]}, o[3] * M_PI / 180.0) * axis_turn);
+  if (b.orientation == Quat{1.0, 0.0, 0.0, 0.0} || b.orientation.is_identity()) b.orientation = {};
+  b.reference = c;
+  if (spec.segments.empty()) {
+    b.velocity = vec(spec.velocity);
+    b.angular_velocity = vec(spec.angular_velocity);
+  } else {
+    double end = time;
+    for (std::size_t s = 0; s < spec.segments.size(); ++s) {
+      const SegmentSpec& in = spec.segments[s];
+      MotionSegment m;
+      const bool last = s + 1 == spec.segments.size();
+      end += in.duration;
+      if (!(last && in.duration == 0.0)) m.end_time = end;
+      m.velocity = vec(in.velocity);
+      m.angular_velocity = vec(in.angular_velocity);
+      m.has_pivot = in.has_pivot;
+      m.pivot = vec(in.pivot);
+      b.motion.segments.push_back(m);
+    }
+  }
+  b.extent = extent_about(b.shape, b.reference);
+  return b;
+}
+
+double lowest_point(const Body& b) {
+  const Vec3 down{0.0, 0.0, -1.0};
+  if (b.orientation.is_identity()) return support(b.shape, down).z;
+  const Vec3 p = support(b.shape, rotate_inverse(b.orientation, down));
+  return b.reference.z + rotate(b.orientation, p - b.reference).z;
+}
+
+PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_height) {
+  PlacedBodies placed;
+  for (std::size_t i = 0; i < cfg.bodies.size(); ++i) {
+    const BodySpec& spec = cfg.bodies[i];
+    const std::string key = fmt::format("config error: intruders[{}] ('{}')", i, spec.name);
+    if (!(spec.position[0] > 0.0 && spec.position[0] < cfg.container.size_x &&
+          spec.position[1] > 0.0 && spec.position[1] < cfg.container.size_y))
+      throw std::invalid_argument(fmt::format(
+          "{}.position = [{}, {}, {}]: x and y must lie inside the container (0, {}) x (0, {}) m",
+          key, spec.position[0], spec.position[1], spec.position[2], cfg.container.size_x,
+          cfg.container.size_y));
+    Material m;
+    m.name = spec.name;
+    m.youngs_modulus = spec.material.youngs_modulus;
+    m.poisson_ratio = spec.material.poisson_ratio;
+    const std::uint32_t mat = world.materials.add(m);
+    world.materials.set_interaction(kParticleMaterial, mat, spec.material.restitution,
+                                    spec.material.friction);
+    for (std::uint32_t other = 1; other < mat; ++other)
+      world.materials.set_interaction(other, mat, 1.0, 0.0);  // bodies do not touch each other
+    world.materials.set_interaction(mat, mat, 1.0, 0.0);
+    Body b = make_body(spec, mat, world.time());
+    const double lift = surface_height + spec.position[2] - lowest_point(b);
+    const Vec3 dz{0.0, 0.0, lift};
+    translate(b.shape, dz);
+    b.reference += dz;
+    for (MotionSegment& s : b.motion.segments)
+      if (s.has_pivot) s.pivot.z += surface_height;  // given as a height above the surface
+    // A body must start clear of every grain.
+    const Particles& p = world.particles;
+    for (std::size_t g = 0; g < p.size(); ++g) {
+      const double gap = b.surface_at(p.position[g]).distance - p.radius[g];
+      if (gap < 0.0)
+        throw std::invalid_argument(fmt::format(
+            "{}.position = [{}, {}, {}]: the body starts inside the bed (grain {} at ({:.4g}, "
+            "{:.4g}, {:.4g}) m overlaps it by {:.3g} m); raise position[2] (the height of its "
+            "lowest point above the free surface at {:.4g} m)",
+            key, spec.position[0], spec.position[1], spec.position[2], p.id[g], p.position[g].x,
+            p.position[g].y, p.position[g].z, -gap, surface_height));
+    }
+    placed.body.push_back(world.bodies.size());
+    world.add_body(std::move(b));
+  }
+  return placed;
+}
+
+BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& placed,
+                        double surface_height, const ProgressFn& progress,
+                        const BodiesSnapshotFn& snapshot) {
+  using Clock = std::chrono::steady_clock;
+  const auto t_start = Clock::now();
+  const double dt = cfg.run.timestep;
+  const double t0 = world.time();
+  const StageTimes times0 = world.stage_times();
+  BodiesResult res;
+  const std::size_t nb = placed.body.size();
+  res.bodies.resize(nb);
+  std::vector<BodySample> prev(nb);
+  const auto sample = [&](std::size_t k, double work) {
+    const Body& b = world.bodies[placed.body[k]];
+    BodySample s;
+    s.time = world.time() - t0;
+    s.position = b.reference;
+    s.orientation = b.orientation;
+    s.velocity = b.velocity;
+    s.angular_velocity = b.angular_velocity;
+    s.force = b.force;
+    s.torque = b.torque;
+    s.depth = depth_of(b, surface_height);
+    s.work = work;
+    return s;
+  };
+  for (std::size_t k = 0; k < nb; ++k) {
+    res.bodies[k].name = world.bodies[placed.body[k]].name;
+    prev[k] = sample(k, 0.0);
+    res.bodies[k].samples.push_back(prev[k]);
+    res.bodies[k].max_depth = prev[k].depth;
+  }
+  const std::uint64_t max_steps =
+      cfg.run.duration > 0.0
+          ? static_cast<std::uint64_t>(std::ceil(cfg.run.duration / dt - 1e-9))
+          : std::numeric_limits<std::uint64_t>::max();
+  const auto every = static_cast<std::uint64_t>(cfg.run.output_every);
+  const std::size_t lead = 0;  // the snapshot depths follow the first body
+  auto last_report = Clock::now();
+  std::uint64_t step = 0;
+  bool done = false;
+  while (!done && step < max_steps) {
+    // The second half kick of the grains is left to the next step (the same results, one pass
+    // less): the body values read below are final after the force pass; a snapshot and the end
+    // finish the step first.
+    world.step(false);
+    ++step;
+    for (std::size_t k = 0; k < nb; ++k) {
+      const Body& b = world.bodies[placed.body[k]];
+      // Trapezoid of the power over the step: the mean force times the reference's move and
+      // the mean torque times the turn.
+      const Vec3 mean_f = 0.5 * (prev[k].force + b.force);
+      const Vec3 mean_t = 0.5 * (prev[k].torque + b.torque);
+      const double w = prev[k].work - dot(mean_f, b.reference - prev[k].position) -
+                       dot(mean_t, dt * b.angular_velocity);
+      const BodySample cur = sample(k, w);
+      BodyRecord& rec = res.bodies[k];
+      rec.peak_force = std::max(rec.peak_force, norm(cur.force));
+      rec.max_depth = std::max(rec.max_depth, cur.depth);
+      const double limit = cfg.bodies[k].depth;
+      if (limit > 0.0 && cur.depth >= limit) {
+        done = true;
+        res.stopped_by = "depth of " + rec.name;
+      }
+      if (snapshot && k == lead)
+        for (double zs : cfg.output.snapshot_depths)
+          if (prev[k].depth < zs && cur.depth >= zs) {
+            world.finish_step();
+            snapshot(world, cur.depth, fmt::format("z{:.2f}cm", zs * 100.0));
+          }
+      prev[k] = cur;
+    }
+    const bool last = done || step == max_steps;
+    if (step % every == 0 || last)
+      for (std::size_t k = 0; k < nb; ++k) res.bodies[k].samples.push_back(prev[k]);
+    if (progress && (last || Clock::now() - last_report > std::chrono::seconds(2))) {
+      last_report = Clock::now();
+      const double elapsed = std::chrono::duration<double>(last_report - t_start).count();
+      const double fraction = cfg.run.duration > 0.0 ? double(step) / double(max_steps)
+                              : cfg.bodies[lead].depth > 0.0
+                                  ? std::clamp(prev[lead].depth / cfg.bodies[lead].depth, 0.0, 1.0)
+                                  : 0.0;
+      progress({"bodies", fraction, world.time(), prev[lead].depth,
+                elapsed > 0 ? world.particles.size() * double(step) / elapsed : 0.0, elapsed});
+    }
+  }
+  world.finish_step();
+  if (res.stopped_by.empty()) res.stopped_by = "duration";
+  res.steps = step;
+  res.duration = world.time() - t0;
+  res.wall_time = std::chrono::duration<double>(Clock::now() - t_start).count();
+  const StageTimes& t1 = world.stage_times();
+  res.stage_times = {t1.neighbor - times0.neighbor, t1.pair - times0.pair,
+                     t1.boundary - times0.boundary, t1.integrate - times0.integrate};
+  return res;
+}
+
+}  // namespace intrude

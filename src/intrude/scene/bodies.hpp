@@ -1,0 +1,65 @@
+// Runs of `[[intruders]]`: any number of bodies of any shape and motion placed over a settled
+// bed (each with its own material with the grains), then stepped until a body reaches its depth
+// or run.duration has passed, recording per body its pose, velocities, the force and torque of
+// the grains on it and the work it does on them.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "intrude/scene/bed.hpp"
+#include "intrude/scene/intrusion.hpp"
+
+namespace intrude {
+
+// The bodies of a run: their indices in world.bodies, in config order.
+struct PlacedBodies {
+  std::vector<std::size_t> body;
+};
+
+// One row of bodies/NAME.csv. Force and torque: of the grains on the body (torque about its
+// reference point); work: done by the body on the grains, W = -integral of (F.v + T.w) dt.
+struct BodySample {
+  double time = 0.0;  // s since the start of the run
+  Vec3 position;      // of the reference point, m
+  Quat orientation;
+  Vec3 velocity, angular_velocity;
+  Vec3 force, torque;
+  double depth = 0.0;  // of the lowest point below the free surface, m (negative above)
+  double work = 0.0;   // J, so far
+};
+
+struct BodyRecord {
+  std::string name;
+  std::vector<BodySample> samples;  // step 0, every run.output_every steps, and the last step
+  double peak_force = 0.0;          // N, largest |F|
+  double max_depth = 0.0;           // m, deepest lowest point
+};
+
+struct BodiesResult {
+  std::vector<BodyRecord> bodies;
+  std::uint64_t steps = 0;
+  double duration = 0.0;  // s simulated
+  std::string stopped_by;  // "duration" or "depth of NAME"
+  double wall_time = 0.0;  // s
+  StageTimes stage_times;
+};
+
+// The body a spec describes (shape, orientation, material index, motion starting at `time`),
+// with its reference point at (x, y, 0) of the spec's position; place_on_surface lifts it.
+Body make_body(const BodySpec& spec, std::uint32_t material, double time);
+// Height of the body's lowest point, m.
+double lowest_point(const Body& b);
+
+// Adds the config's bodies over the free surface at `surface_height`, each with a material of
+// its own; throws std::invalid_argument naming intruders[i] when a body starts overlapping a
+// grain or outside the container's footprint.
+PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_height);
+
+using BodiesSnapshotFn = std::function<void(const World&, double depth, const std::string& label)>;
+
+BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& placed,
+                        double surface_height, const ProgressFn& progress,
+                        const BodiesSnapshotFn& snapshot = {});
+
+}  // namespace intrude

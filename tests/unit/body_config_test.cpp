@@ -1,0 +1,140 @@
+// [[intruders]] tables: every shape and motion read, written back and read again to the same
+// config; bad bodies are errors that name intruders[i].key, the value and the rule.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "intrude/io/config.hpp"
+#include "intrude/scene/bodies.hpp"
+
+namespace intrude {
+namespace {
+
+const char* kBodies = R"(
+[container]
+size = [0.1, 0.08]
+[run]
+duration = 0.01
+[[intruders]]
+name = "plate"
+shape = "plate"
+size = [0.02, 0.01]
+thickness = 0.002
+orientation = [0, 1, 0, 30]
+velocity = [0.1, 0, -0.05]
+friction = 0.3
+[[intruders]]
+shape = "cylinder"
+radius = 0.004
+length = 0.03
+axis = [0, 1, 0]
+position = [0.03, 0.02, 0.001]
+[[intruders.segments]]
+duration = 0.02
+velocity = [0, 0, -1]
+[[intruders.segments]]
+angular_velocity = [0, 5, 0]
+pivot = [0.03, 0.02, 0.05]
+[[intruders]]
+name = "ball"
+shape = "sphere"
+radius = 0.005
+depth = 0.02
+)";
+
+TEST(BodyConfig, EveryKeyIsReadAndDefaultsFilled) {
+  const RunConfig c = parse_run_config(kBodies, "t");
+  ASSERT_EQ(c.bodies.size(), 3u);
+  const BodySpec& p = c.bodies[0];
+  EXPECT_EQ(p.name, "plate");
+  EXPECT_EQ(p.shape, BodyShape::kPlate);
+  EXPECT_EQ(p.size, (std::array<double, 3>{0.02, 0.01, 0.002}));
+  EXPECT_EQ(p.orientation, (std::array<double, 4>{0, 1, 0, 30}));
+  EXPECT_EQ(p.position, (std::array<double, 3>{0.05, 0.04, 0.5e-3}));  // the container's centre
+  EXPECT_EQ(p.material.friction, 0.3);
+  EXPECT_EQ(p.material.restitution, 0.2);
+  const BodySpec& cyl = c.bodies[1];
+  EXPECT_EQ(cyl.name, "body1");
+  ASSERT_EQ(cyl.segments.size(), 2u);
+  EXPECT_EQ(cyl.segments[0].duration, 0.02);
+  EXPECT_TRUE(cyl.segments[1].has_pivot);
+  EXPECT_EQ(c.bodies[2].depth, 0.02);
+  EXPECT_EQ(c.run.duration, 0.01);
+}
+
+TEST(BodyConfig, ResolvedConfigRoundTripsThroughJsonAndToml) {
+  const RunConfig c = parse_run_config(kBodies, "t");
+  EXPECT_EQ(config_from_json(config_to_json(c)), c);
+  EXPECT_EQ(parse_run_config(config_to_toml(c), "resolved"), c);
+  EXPECT_FALSE(config_to_json(c)["intruders"].is_object());  // the rods' keys are not written
+}
+
+TEST(BodyConfig, MeshPathsAreTakenFromTheConfigsFolder) {
+  const RunConfig c = parse_run_config(
+      "[run]\nduration = 0.1\n[[intruders]]\nshape = \"mesh\"\nmesh = \"feet/foot.stl\"\n",
+      "/data/study/run.toml");
+  EXPECT_EQ(c.bodies[0].mesh, "/data/study/feet/foot.stl");
+}
+
+void expect_error(const std::string& toml, const std::string& part) {
+  try {
+    parse_run_config("[run]\nduration = 0.1\n" + toml, "t");
+    ADD_FAILURE() << "accepted: " << toml;
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+  }
+}
+
+TEST(BodyConfig, BadBodiesNameKeyValueAndRule) {
+  expect_error("[[intruders]]\nshape = \"torus\"\n", "intruders[0].shape = \"torus\": must be");
+  expect_error("[[intruders]]\n", "intruders[0].shape = missing");
+  expect_error("[[intruders]]\nshape = \"sphere\"\nlength = 0.1\n",
+               "intruders[0].length = 0.1: is not a key of a sphere; its keys are name, shape, "
+               "radius");
+  expect_error("[[intruders]]\nshape = \"box\"\nsize = [0.1, 0, 0.1]\n",
+               "intruders[0].size = an array [0.1, 0, 0.1]: must be an array of 3 finite numbers > 0");
+  expect_error("[[intruders]]\nshape = \"box\"\nname = \"a b\"\n", "intruders[0].name = \"a b\"");
+  expect_error("[[intruders]]\nshape = \"box\"\nname = \"a\"\n[[intruders]]\nshape = "
+               "\"box\"\nname = \"a\"\n",
+               "intruders[1].name = \"a\": must be unique");
+  expect_error("[[intruders]]\nshape = \"box\"\nvelocity = [0, 0, -1]\n[[intruders.segments]]\n",
+               "intruders[0].segments = given with velocity");
+  expect_error("[[intruders]]\nshape = \"box\"\n[[intruders.segments]]\nvelocity = [0, 0, "
+               "1]\n[[intruders.segments]]\n",
+               "intruders[0].segments[0].duration = missing: must be > 0");
+  expect_error("[[intruders]]\nshape = \"cone\"\naxis = [0, 0, 0]\n", "intruders[0].axis");
+  expect_error("[[intruders]]\nshape = \"box\"\nfriction = -1\n", "intruders[0].friction = -1");
+  expect_error("[[intruders]]\nshape = \"box\"\ncolour = 1\n", "intruders[0].colour");
+  expect_error("[[intruders]]\nshape = \"mesh\"\n", "intruders[0].mesh = missing");
+  expect_error("[[intruders]]\nshape = \"box\"\ndepth = 0.2\n", "intruders[0].depth = 0.2");
+  try {
+    parse_run_config("[[intruders]]\nshape = \"box\"\n", "t");
+    ADD_FAILURE() << "a run without an end was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("run.duration = 0"), std::string::npos) << e.what();
+  }
+}
+
+// Placement: the lowest point of a turned body sits position[2] above the surface.
+TEST(BodyConfig, BodiesArePlacedByTheirLowestPoint) {
+  const RunConfig c = parse_run_config(kBodies, "t");
+  for (const BodySpec& spec : c.bodies) {
+    Body b = make_body(spec, 3, 0.0);
+    EXPECT_NEAR(lowest_point(b), b.reference.z - [&] {
+      switch (spec.shape) {
+        case BodyShape::kPlate: {  // a 2 x 1 x 0.2 cm plate turned 30 degrees about y
+          const double a = M_PI / 6;
+          return 0.5 * (0.02 * std::sin(a) + 0.002 * std::cos(a));
+        }
+        case BodyShape::kCylinder:
+          return 0.004;  // axis along y: the mantle is lowest
+        default:
+          return 0.005;
+      }
+    }(), 1e-15);
+  }
+}
+
+}  // namespace
+}  // namespace intrude
