@@ -42,6 +42,8 @@ intrude_test(vtk_test unit unit/vtk_test.cpp)
 intrude_test(rod_contact_test physics physics/rod_contact_test.cpp)
 intrude_test(deposit_test unit unit/deposit_test.cpp)
 intrude_test(deposit_bed_test end_to_end end_to_end/deposit_bed_test.cpp)
+intrude_test(motion_test unit unit/motion_test.cpp)
+intrude_test(rigid_body_test physics physics/rigid_body_test.cpp)
 
 # Every #include between modules is a declared CMake dependency (and the check finds a missing one).
 add_test(NAME module_deps COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/tools/check_module_deps.py

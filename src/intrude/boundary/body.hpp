@@ -49,10 +49,25 @@ struct Body {
     return {sp.distance, sp.normal, velocity + cross(angular_velocity, r)};
   }
   // Moves the body over the time step [time, time + dt]: its motion sets the velocities for
-  // the step, then the pose advances with them.
+  // the step, then the pose advances with them (a free body drifts with the velocities of its
+  // first half kick).
   void advance(double dt, double time);
+  // Checks the motion against the step (time step dt, skin) and sets what it starts from (a
+  // free body's angular momentum from its angular velocity, once); a no-op for prescribed
+  // motion. Throws std::invalid_argument naming the body, the value and the rule.
+  void start(double dt, double skin);
+  // The half kick of a free body with the force and torque of the last force pass:
+  // v += h (F/m + g), L += h T, then w = R I^-1 R^T L (nothing for other kinds).
+  void kick(double half_dt, const Vec3& gravity) {
+    if (motion.kind == MotionKind::kFree) kick_free(half_dt, gravity);
+  }
 
  private:
+  void advance_table(double dt, double time);
+  void advance_servo(double dt);
+  void drift_free(double dt);
+  void kick_free(double half_dt, const Vec3& gravity);
+  Vec3 free_angular_velocity() const;
   SurfacePoint turned_closest(const Vec3& x) const {
     SurfacePoint sp = closest_point(shape, reference + rotate_inverse(orientation, x - reference));
     sp.normal = rotate(orientation, sp.normal);

@@ -1,11 +1,14 @@
-// The World's state on disk and its fingerprint: the binary checkpoint (format "INRPCK04": the
+// The World's state on disk and its fingerprint: the binary checkpoint (format "INRPCK05": the
 // full state, lists and contact history, so that a restored run continues bit for bit; format
-// 03, the same without the bodies' orientation and motion state, is still read) and an FNV-1a
-// checksum over every evolving array.
+// 04, the same without the motion state of tables, servos and free bodies, and 03, without the
+// bodies' orientation and motion state, are still read) and an FNV-1a checksum over every
+// evolving array.
 #include <istream>
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <variant>
 
 #include "intrude/core/binary_io.hpp"
 #include "intrude/sim/world.hpp"
@@ -35,7 +38,21 @@ using binary::put;
 using binary::put_vec;
 
 constexpr std::uint64_t kCheckpointMagic03 = 0x33304b4350524e49ull;  // "INRPCK03"
-constexpr std::uint64_t kCheckpointMagic = 0x34304b4350524e49ull;    // "INRPCK04"
+constexpr std::uint64_t kCheckpointMagic04 = 0x34304b4350524e49ull;  // "INRPCK04"
+constexpr std::uint64_t kCheckpointMagic = 0x35304b4350524e49ull;    // "INRPCK05"
+
+// The point a shape is placed by (plane point, centre): kept apart from the body's reference,
+// which differs from it for a free cone (its centre of mass) and by round-off after moves.
+Vec3 anchor_of(const Shape& s) {
+  return std::visit(
+      [](const auto& shape) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(shape)>, Plane>)
+          return shape.point;
+        else
+          return shape.center;
+      },
+      s);
+}
 
 }  // namespace
 
@@ -57,6 +74,9 @@ std::uint64_t World::state_checksum() const {
     f.bytes(&b.orientation, sizeof(Quat));
     f.bytes(&b.velocity, sizeof(Vec3));
     f.bytes(&b.angular_velocity, sizeof(Vec3));
+    if (b.motion.kind == MotionKind::kPrescribed) continue;
+    f.bytes(&b.motion.error_integral, sizeof(double));
+    f.bytes(&b.motion.angular_momentum, sizeof(Vec3));
   }
   f.bytes(&time_, sizeof(time_));
   return f.h;
@@ -121,6 +141,12 @@ void World::save(std::ostream& out) const {
     put(out, b.motion.segment);
     put(out, static_cast<std::uint32_t>(b.motion.segment_started));
     put(out, b.motion.pivot_now);
+    put(out, static_cast<std::uint32_t>(b.motion.kind));
+    put(out, anchor_of(b.shape));
+    put(out, b.motion.row);
+    put(out, b.motion.error_integral);
+    put(out, b.motion.angular_momentum);
+    put(out, static_cast<std::uint32_t>(b.motion.free_started));
   }
 }
 
@@ -130,7 +156,7 @@ void World::load(std::istream& in) {
   pending_ = {};  // the loaded state is a finished step
   std::uint64_t magic = 0;
   get(in, magic);
-  if (magic != kCheckpointMagic && magic != kCheckpointMagic03)
+  if (magic != kCheckpointMagic && magic != kCheckpointMagic04 && magic != kCheckpointMagic03)
     throw std::runtime_error("not an intrude checkpoint");
   get(in, time_);
   get(in, steps_);
@@ -208,7 +234,21 @@ void World::load(std::istream& in) {
     get(in, b.motion.pivot_now);
     if (!b.motion.segments.empty() && b.motion.segment >= b.motion.segments.size())
       throw std::runtime_error("checkpoint is corrupt (motion segment of body '" + b.name + "')");
+    if (magic == kCheckpointMagic04) continue;  // prescribed motion only
+    std::uint32_t kind = 0, free_started = 0;
+    Vec3 anchor;
+    get(in, kind);
+    if (kind != static_cast<std::uint32_t>(b.motion.kind))
+      throw std::runtime_error("checkpoint has another kind of motion for body '" + b.name + "'");
+    get(in, anchor);
+    place(b.shape, anchor);
+    get(in, b.motion.row);
+    get(in, b.motion.error_integral);
+    get(in, b.motion.angular_momentum);
+    get(in, free_started);
+    b.motion.free_started = free_started != 0;
   }
+  for (Body& b : bodies) b.start(settings.timestep, settings.skin);  // checks, extents
   if (contact_force_.size() != pairs_.pairs() || boundary_force_.size() != boundary_.size())
     throw std::runtime_error("checkpoint is corrupt (contact arrays)");
   ready_ = true;

@@ -19,6 +19,7 @@ void World::setup() {
     for (double r : particles.radius) dmin = std::min(dmin, 2.0 * r);
     settings.skin = particles.size() ? 0.25 * dmin : 1e-3;
   }
+  for (Body& b : bodies) b.start(settings.timestep, settings.skin);
   rebuild();
   force_pass(0.0, 0.0);  // springs do not advance in the setup pass (as LIGGGHTS)
   ready_ = true;
@@ -27,6 +28,7 @@ void World::setup() {
 void World::add_body(Body body) {
   finish_step();
   if (body.extent == 0.0) body.extent = extent_about(body.shape, body.reference);
+  if (ready_) body.start(settings.timestep, settings.skin);
   bodies.push_back(std::move(body));
   if (ready_) rebuild();
 }
@@ -55,19 +57,25 @@ void World::step(bool finish) {
 double World::move_bodies(double dt) {
   double max_move = 0.0;
   for (Body& b : bodies) {
+    b.kick(0.5 * dt, settings.gravity);  // free bodies: the first half kick
     b.advance(dt, time_);
     max_move = std::max(max_move, b.moved_since_build);
   }
   return max_move;
 }
 
-// Contacts, then the reduction and (kick_half_dt != 0) the second half kick. With
+// Contacts (and free bodies' second half kick), then the reduction and (kick_half_dt != 0)
+// the grains' second half kick. With
 // defer_reduction in a world without images, the reduction is left to the next kick, which
 // adds what each particle receives from outside its block just before it kicks: the same
 // additions in the same order, one pass over the particles less.
 void World::force_pass(double spring_dt, double kick_half_dt, bool defer_reduction) {
   pair_stage(spring_dt);
   boundary_stage(spring_dt);
+  // Free bodies: the second half kick with the force just summed, in every pass that ends a
+  // step (spring_dt = dt), also when the grains' kick is deferred; not in the setup pass.
+  if (spring_dt != 0.0)
+    for (Body& b : bodies) b.kick(0.5 * spring_dt, settings.gravity);
   if (defer_reduction && kick_half_dt == 0.0 && images_.owner.empty())
     pending_.additions = true;
   else

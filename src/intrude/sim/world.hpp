@@ -2,10 +2,12 @@
 // history, neighbour lists) and the velocity-Verlet step, in the stage order of LIGGGHTS
 // `run_style verlet` + `fix nve/sphere` (docs/physics.md Sec. 3). One step:
 //   1. kick + drift   v += h F/m, x += dt v (and the partner records)   integrate_stage.cpp
-//   2. move bodies    each body advances with its prescribed motion     world.cpp
+//   2. move bodies    each body advances with its motion (free bodies:  world.cpp
+//                     first half kick, then drift; motion.hpp)
 //   3. rebuild        lists with skin, when something moved skin/2      neighbor_stage.cpp
 //   4. pair contacts  Hertz–Mindlin per touching pair, summed in blocks pair_stage.cpp
 //   5. boundary       grain–wall and grain–intruder contacts            boundary_stage.cpp
+//                     (then free bodies' second half kick)              world.cpp
 //   6. reduce + kick  cross-block and boundary shares, v += h F/m       integrate_stage.cpp
 // Which thread runs which particles: block_schedule.hpp. Checkpoints: checkpoint.cpp.
 #pragma once
