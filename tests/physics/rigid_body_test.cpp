@@ -66,8 +66,7 @@ double total_energy(const World& w) {
       const double d = p.radius[i] + p.radius[j] - norm(p.position[i] - p.position[j]);
       if (d > 0)
         e += 8.0 / 15.0 * w.materials.pair(0, 0).effective_youngs *
-             std::sqrt(p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j])) *
-             std::pow(d, 2.5);
+             std::sqrt(p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j])) * std::pow(d, 2.5);
     }
     for (const Body& b : w.bodies) {
       const double d = p.radius[i] - b.surface_at(p.position[i]).distance;
@@ -240,7 +239,7 @@ TEST(FreeBody, ConstraintsHold) {
     EXPECT_EQ(w.bodies[1].angular_velocity, (Vec3{}));
   }
   EXPECT_FALSE(w.bodies[0].orientation.is_identity());  // the slider may turn, and did
-  EXPECT_GT(max_torque, 0.0);  // the grain did hit the fixed box off-centre
+  EXPECT_GT(max_torque, 0.0);                 // the grain did hit the fixed box off-centre
   EXPECT_GT(w.particles.velocity[0].z, 0.0);  // and both grains bounced
   EXPECT_GT(w.particles.velocity[1].z, 0.0);
 }
@@ -305,8 +304,7 @@ TEST(Servo, SettlesAtItsTargetForce) {
     }
     const double mean = sum / n;
     RecordProperty(ki == 0.0 ? "mean_push_p" : "mean_push_pi", to_text(mean));
-    EXPECT_NEAR(mean, 0.5, 0.01) << "ki " << ki << " push in [" << lowest << ", " << highest
-                                 << "]";
+    EXPECT_NEAR(mean, 0.5, 0.01) << "ki " << ki << " push in [" << lowest << ", " << highest << "]";
     // The plate touched all nine grains, and rests on them (no drift).
     EXPECT_LT(std::fabs(w.bodies[1].velocity.z), 1e-3) << "ki " << ki;
   }

@@ -79,7 +79,8 @@ inline World servo_plate_on_grains(double target_force, double max_speed, double
   add_plane(w, {0, 0, 0}, {0, 0, 1});
   const double r = kGrainRadius;
   for (int i = -1; i <= 1; ++i)
-    for (int j = -1; j <= 1; ++j) w.particles.add({3 * r * i, 3 * r * j, r}, {}, {}, r, kDensity, 0);
+    for (int j = -1; j <= 1; ++j)
+      w.particles.add({3 * r * i, 3 * r * j, r}, {}, {}, r, kDensity, 0);
   Body plate;
   plate.name = "plate";
   const Vec3 c{0.0, 0.0, 2 * r + 0.05e-3 + 0.5e-3};  // 0.05 mm above the grains, 1 mm thick

@@ -24,8 +24,9 @@ std::string write_file(const std::string& name, const std::string& text) {
 
 TEST(MotionTable, ReadsPositionsAndRotationVectors) {
   const std::string path =
-      write_file("table_rv.csv", "t, x, y, z, rx, ry, rz\n0, 0, 0, 0.1, 0, 0, 0\n\n"
-                                 "0.5, 0.01, 0, 0.1, 0, 0, 1.5\n1, 0.02, 0, 0.05, 0, 0, 1.5\n");
+      write_file("table_rv.csv",
+                 "t, x, y, z, rx, ry, rz\n0, 0, 0, 0.1, 0, 0, 0\n\n"
+                 "0.5, 0.01, 0, 0.1, 0, 0, 1.5\n1, 0.02, 0, 0.05, 0, 0, 1.5\n");
   const MotionTable t = read_motion_table(path);
   ASSERT_EQ(t.time.size(), 3u);
   EXPECT_EQ(t.time[1], 0.5);
@@ -35,8 +36,8 @@ TEST(MotionTable, ReadsPositionsAndRotationVectors) {
 }
 
 TEST(MotionTable, ReadsQuaternionsInAnyColumnOrder) {
-  const std::string path = write_file(
-      "table_q.csv", "qw,qx,qy,qz,t,x,y,z\n2,0,0,0,0,1,2,3\n0,0,0,3,1,1,2,3\n");
+  const std::string path =
+      write_file("table_q.csv", "qw,qx,qy,qz,t,x,y,z\n2,0,0,0,0,1,2,3\n0,0,0,3,1,1,2,3\n");
   const MotionTable t = read_motion_table(path);
   EXPECT_TRUE(t.orientation[0].is_identity());  // normalised
   EXPECT_EQ(t.orientation[1], (Quat{0, 0, 0, 1}));

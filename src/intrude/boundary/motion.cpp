@@ -55,15 +55,18 @@ MotionTable read_motion_table(const std::string& path) {
       break;
     }
   }
-  if (names.empty()) throw std::runtime_error(path + ": empty motion table (needs a header t,x,y,z)");
+  if (names.empty())
+    throw std::runtime_error(path + ": empty motion table (needs a header t,x,y,z)");
   const std::size_t header_line = line_no;
-  const std::vector<std::string> known{"t", "x", "y", "z", "rx", "ry", "rz", "qw", "qx", "qy", "qz"};
+  const std::vector<std::string> known{"t",  "x",  "y",  "z",  "rx", "ry",
+                                       "rz", "qw", "qx", "qy", "qz"};
   std::vector<int> column(known.size(), -1);  // known name -> field index
   for (std::size_t c = 0; c < names.size(); ++c) {
     const auto it = std::find(known.begin(), known.end(), names[c]);
     if (it == known.end())
-      fail(header_line, "unknown column '" + names[c] +
-                            "' (the columns are t, x, y, z and either rx, ry, rz or qw, qx, qy, qz)");
+      fail(header_line,
+           "unknown column '" + names[c] +
+               "' (the columns are t, x, y, z and either rx, ry, rz or qw, qx, qy, qz)");
     const auto k = static_cast<std::size_t>(it - known.begin());
     if (column[k] >= 0) fail(header_line, "column '" + names[c] + "' appears twice");
     column[k] = static_cast<int>(c);
@@ -219,6 +222,10 @@ MassProperties mass_properties(const Shape& shape, double density) {
           m.center_offset = {0.25 * h, 0.0, 0.0};
           const double across = m.mass * (3.0 / 20.0 * r2 + 3.0 / 80.0 * h * h);
           diagonal(0.3 * m.mass * r2, across, across);
+        } else {
+          // A new kind of shape needs its branch here (a triangle mesh: its closed surface's
+          // volume integrals, from the mesh module).
+          static_assert(sizeof(T) == 0, "mass_properties: a shape without mass properties");
         }
       },
       shape);
@@ -262,8 +269,8 @@ PrincipalAxes principal_axes(const Mat3& inertia) {
       for (int q = p + 1; q < 3; ++q) {
         if (a[p][q] == 0.0) continue;
         const double theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-        const double t = (theta >= 0.0 ? 1.0 : -1.0) /
-                         (std::fabs(theta) + std::sqrt(theta * theta + 1.0));
+        const double t =
+            (theta >= 0.0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1.0));
         const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
         for (int k = 0; k < 3; ++k) {  // a <- J^T a J
           const double akp = a[k][p], akq = a[k][q];
