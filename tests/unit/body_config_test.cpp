@@ -92,17 +92,20 @@ TEST(BodyConfig, BadBodiesNameKeyValueAndRule) {
   expect_error("[[intruders]]\nshape = \"sphere\"\nlength = 0.1\n",
                "intruders[0].length = 0.1: is not a key of a sphere; its keys are name, shape, "
                "radius");
-  expect_error("[[intruders]]\nshape = \"box\"\nsize = [0.1, 0, 0.1]\n",
-               "intruders[0].size = an array [0.1, 0, 0.1]: must be an array of 3 finite numbers > 0");
+  expect_error(
+      "[[intruders]]\nshape = \"box\"\nsize = [0.1, 0, 0.1]\n",
+      "intruders[0].size = an array [0.1, 0, 0.1]: must be an array of 3 finite numbers > 0");
   expect_error("[[intruders]]\nshape = \"box\"\nname = \"a b\"\n", "intruders[0].name = \"a b\"");
-  expect_error("[[intruders]]\nshape = \"box\"\nname = \"a\"\n[[intruders]]\nshape = "
-               "\"box\"\nname = \"a\"\n",
-               "intruders[1].name = \"a\": must be unique");
+  expect_error(
+      "[[intruders]]\nshape = \"box\"\nname = \"a\"\n[[intruders]]\nshape = "
+      "\"box\"\nname = \"a\"\n",
+      "intruders[1].name = \"a\": must be unique");
   expect_error("[[intruders]]\nshape = \"box\"\nvelocity = [0, 0, -1]\n[[intruders.segments]]\n",
                "intruders[0].segments = given with velocity");
-  expect_error("[[intruders]]\nshape = \"box\"\n[[intruders.segments]]\nvelocity = [0, 0, "
-               "1]\n[[intruders.segments]]\n",
-               "intruders[0].segments[0].duration = missing: must be > 0");
+  expect_error(
+      "[[intruders]]\nshape = \"box\"\n[[intruders.segments]]\nvelocity = [0, 0, "
+      "1]\n[[intruders.segments]]\n",
+      "intruders[0].segments[0].duration = missing: must be > 0");
   expect_error("[[intruders]]\nshape = \"cone\"\naxis = [0, 0, 0]\n", "intruders[0].axis");
   expect_error("[[intruders]]\nshape = \"box\"\nfriction = -1\n", "intruders[0].friction = -1");
   expect_error("[[intruders]]\nshape = \"box\"\ncolour = 1\n", "intruders[0].colour");
@@ -121,18 +124,22 @@ TEST(BodyConfig, BodiesArePlacedByTheirLowestPoint) {
   const RunConfig c = parse_run_config(kBodies, "t");
   for (const BodySpec& spec : c.bodies) {
     Body b = make_body(spec, 3, 0.0);
-    EXPECT_NEAR(lowest_point(b), b.reference.z - [&] {
-      switch (spec.shape) {
-        case BodyShape::kPlate: {  // a 2 x 1 x 0.2 cm plate turned 30 degrees about y
-          const double a = M_PI / 6;
-          return 0.5 * (0.02 * std::sin(a) + 0.002 * std::cos(a));
-        }
-        case BodyShape::kCylinder:
-          return 0.004;  // axis along y: the mantle is lowest
-        default:
-          return 0.005;
-      }
-    }(), 1e-15);
+    EXPECT_NEAR(
+        lowest_point(b),
+        b.reference.z -
+            [&] {
+              switch (spec.shape) {
+                case BodyShape::kPlate: {  // a 2 x 1 x 0.2 cm plate turned 30 degrees about y
+                  const double a = M_PI / 6;
+                  return 0.5 * (0.02 * std::sin(a) + 0.002 * std::cos(a));
+                }
+                case BodyShape::kCylinder:
+                  return 0.004;  // axis along y: the mantle is lowest
+                default:
+                  return 0.005;
+              }
+            }(),
+        1e-15);
   }
 }
 

@@ -17,6 +17,7 @@ namespace {
 using nlohmann::json;
 
 constexpr const char* kShapeWords[] = {"box", "cylinder", "sphere", "cone", "plate", "mesh"};
+constexpr const char* kMotionWords[] = {"prescribed", "table", "servo", "free"};
 
 struct BodyKey {
   const char* key;
@@ -27,7 +28,8 @@ struct BodyKey {
 
 // The keys, for the docs and for the message that lists what a shape takes.
 constexpr BodyKey kBodyKeys[] = {
-    {"name", "all", "", "names bodies/NAME.csv; letters, digits, - and _; default body0, body1, ..."},
+    {"name", "all", "",
+     "names bodies/NAME.csv; letters, digits, - and _; default body0, body1, ..."},
     {"shape", "all", "", "\"box\", \"cylinder\", \"sphere\", \"cone\", \"plate\" or \"mesh\""},
     {"size", "box, plate", "m", "box: edges [x, y, z]; plate: edges [x, y] (normal along z)"},
     {"thickness", "plate", "m", "plate thickness (default 1e-3)"},
@@ -41,13 +43,36 @@ constexpr BodyKey kBodyKeys[] = {
      "axis and angle [ax, ay, az, degrees] turning the body about its reference point"},
     {"position", "all", "m",
      "[x, y, h]: the reference point's x and y, and the height h of the body's lowest point "
-     "above the free surface (default: the container's centre, h = 0.5e-3)"},
+     "above the highest grain beneath it, as the paper's rods start (default: the container's "
+     "centre, h = 0.5e-3)"},
     {"velocity", "all", "m/s", "constant velocity of the reference point (default 0)"},
     {"angular_velocity", "all", "rad/s", "constant angular velocity about the reference point"},
     {"segments", "all", "",
      "[[intruders.segments]] in order, each: duration (s; 0 in the last: for ever), velocity, "
      "angular_velocity, pivot ([x, y, h] as position: h above the free surface; the point the "
      "turn is about at the segment's start, travelling with velocity; default the reference)"},
+    {"motion", "all", "",
+     "\"prescribed\" (velocity, angular_velocity or segments; default), \"table\", \"servo\" or "
+     "\"free\""},
+    {"table", "table", "",
+     "CSV with a header t, x, y, z [, rx, ry, rz | qw, qx, qy, qz]: displacement of the reference "
+     "point (m) and turn (rotation vector in rad, or quaternion) from the placed pose against "
+     "time (s since the start of the intrusion), linear and slerp between rows"},
+    {"servo_axis", "servo", "", "the direction the body presses in (default [0, 0, -1])"},
+    {"servo_force", "servo", "N", "target force on the grains along servo_axis (required)"},
+    {"servo_max_speed", "servo", "m/s",
+     "cap of the speed along the axis (required; at most skin / (2 dt))"},
+    {"servo_gain", "servo", "",
+     "proportional gain: speed = v_max (gain e + ki integral e dt), "
+     "e = (F - push) / F (default 1)"},
+    {"servo_integral_gain", "servo", "1/s", "integral gain ki (default 0)"},
+    {"density", "free", "kg/m^3", "of a uniform solid body (or give mass)"},
+    {"mass", "free", "kg", "of the body, uniform (or give density)"},
+    {"inertia", "free", "kg m^2",
+     "[Ixx, Iyy, Izz, Ixy, Ixz, Iyz] about the centre of mass, body frame (default: from the "
+     "shape and mass)"},
+    {"translation_axis", "free", "", "moves only along this direction (default: free)"},
+    {"fixed_orientation", "free", "", "true: the body does not turn (default false)"},
     {"depth", "all", "m", "the run ends when the lowest point is this far below the surface"},
     {"youngs_modulus", "all", "Pa", "of the body (default 5e6)"},
     {"poisson_ratio", "all", "", "of the body (default 0.3)"},
@@ -55,9 +80,19 @@ constexpr BodyKey kBodyKeys[] = {
     {"friction", "all", "", "with the grains (default 0.5)"},
 };
 
+bool is_motion_key(const BodyKey& k) {
+  const std::string a = k.applies;
+  return a == "table" || a == "servo" || a == "free";
+}
+
 bool applies(const BodyKey& k, BodyShape shape) {
   const std::string a = k.applies;
-  return a == "all" || a.find(kShapeWords[static_cast<int>(shape)]) != std::string::npos;
+  return a == "all" || is_motion_key(k) ||
+         a.find(kShapeWords[static_cast<int>(shape)]) != std::string::npos;
+}
+
+bool applies(const BodyKey& k, BodyMotion motion) {
+  return !is_motion_key(k) || std::string(k.applies) == kMotionWords[static_cast<int>(motion)];
 }
 
 std::string keys_of(BodyShape shape) {
@@ -72,8 +107,8 @@ bool read_array(Reader& r, const std::string& key, std::array<double, N>& out, b
   const toml::node* n = r.get(key);
   if (!n) return false;
   const toml::array* a = n->as_array();
-  const std::string rule = fmt::format("must be an array of {} finite numbers{}", N,
-                                       positive ? " > 0" : "");
+  const std::string rule =
+      fmt::format("must be an array of {} finite numbers{}", N, positive ? " > 0" : "");
   if (!a || a->size() != N) fail(r.name(key), describe(*n), rule);
   for (std::size_t i = 0; i < N; ++i) {
     const toml::node& e = (*a)[i];
@@ -122,6 +157,83 @@ void read_segments(Reader& r, const toml::node* n, BodySpec& b) {
     b.segments.push_back(seg);
   }
   if (a.empty()) fail(r.name("segments"), "[]", "must hold at least one segment");
+}
+
+std::string relative_to(const std::string& path, const std::string& base_dir) {
+  std::filesystem::path p(path);
+  if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
+  return p.lexically_normal().string();
+}
+
+void read_motion(Reader& r, const toml::table& t, BodySpec& b, const std::string& base_dir) {
+  std::string motion = "prescribed";
+  r.string("motion", motion);
+  const auto* word = std::find(std::begin(kMotionWords), std::end(kMotionWords), motion);
+  if (word == std::end(kMotionWords))
+    fail(r.name("motion"), "\"" + motion + "\"",
+         "must be \"prescribed\", \"table\", \"servo\" or \"free\"");
+  b.motion = static_cast<BodyMotion>(word - std::begin(kMotionWords));
+  for (const BodyKey& k : kBodyKeys)
+    if (!applies(k, b.motion) && t.contains(k.key))
+      fail(r.name(k.key), describe(*t.get(k.key)),
+           fmt::format("is a key of motion = \"{}\", not of \"{}\"", k.applies, motion));
+  const bool moving =
+      t.contains("velocity") || t.contains("angular_velocity") || t.contains("segments");
+  const auto nonzero_axis = [&](const char* key, std::array<double, 3>& axis, bool required) {
+    if (read_array(r, key, axis, false) || required)
+      if (axis == std::array<double, 3>{})
+        fail(r.name(key), "[0, 0, 0]", "must be a non-zero direction");
+  };
+  switch (b.motion) {
+    case BodyMotion::kPrescribed:
+      break;
+    case BodyMotion::kTable: {
+      if (moving)
+        fail(r.name("motion"), "\"table\"",
+             "moves the body by its table: velocity, angular_velocity and segments do not apply");
+      r.string("table", b.table);
+      if (b.table.empty()) fail(r.name("table"), "missing", "is required: a CSV file");
+      b.table = relative_to(b.table, base_dir);
+      break;
+    }
+    case BodyMotion::kServo:
+      if (moving)
+        fail(r.name("motion"), "\"servo\"",
+             "moves the body by its force: velocity, angular_velocity and segments do not apply");
+      nonzero_axis("servo_axis", b.servo_axis, true);
+      read_positive(r, "servo_force", b.servo_force);
+      if (b.servo_force <= 0.0) fail(r.name("servo_force"), "missing", "is required (N, > 0)");
+      read_positive(r, "servo_max_speed", b.servo_max_speed);
+      if (b.servo_max_speed <= 0.0)
+        fail(r.name("servo_max_speed"), "missing",
+             "is required: a servo needs a cap on its speed (m/s, > 0)");
+      r.number(
+          "servo_gain", b.servo_gain, [](double v) { return std::isfinite(v) && v > 0.0; },
+          "must be a number > 0");
+      r.number(
+          "servo_integral_gain", b.servo_integral_gain,
+          [](double v) { return std::isfinite(v) && v >= 0.0; }, "must be a number >= 0 (1/s)");
+      break;
+    case BodyMotion::kFree: {
+      if (t.contains("segments"))
+        fail(r.name("segments"), "given",
+             "do not apply to a free body (velocity and "
+             "angular_velocity are its initial values)");
+      read_positive(r, "density", b.density);
+      read_positive(r, "mass", b.mass);
+      if ((b.density > 0.0) == (b.mass > 0.0))
+        fail(r.name("mass"), b.mass > 0.0 ? fmt::format("{}", b.mass) : "missing",
+             "a free body needs its density (kg/m^3) or its mass (kg), one of the two");
+      if (read_array(r, "inertia", b.inertia, false) && b.inertia != std::array<double, 6>{} &&
+          !(b.inertia[0] > 0.0 && b.inertia[1] > 0.0 && b.inertia[2] > 0.0))
+        fail(r.name("inertia"), describe(*t.get("inertia")),
+             "must be [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] with Ixx, Iyy, Izz > 0 (kg m^2)");
+      if (t.contains("translation_axis"))
+        nonzero_axis("translation_axis", b.translation_axis, true);
+      r.boolean("fixed_orientation", b.fixed_orientation);
+      break;
+    }
+  }
 }
 
 BodySpec read_body(const toml::table& t, std::size_t index, const std::string& base_dir,
@@ -173,9 +285,7 @@ BodySpec read_body(const toml::table& t, std::size_t index, const std::string& b
     case BodyShape::kMesh: {
       r.string("mesh", b.mesh);
       if (b.mesh.empty()) fail(r.name("mesh"), "missing", "is required: an STL or OBJ file");
-      std::filesystem::path p(b.mesh);
-      if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
-      b.mesh = p.lexically_normal().string();
+      b.mesh = relative_to(b.mesh, base_dir);
       read_positive(r, "scale", b.scale);
       break;
     }
@@ -185,9 +295,8 @@ BodySpec read_body(const toml::table& t, std::size_t index, const std::string& b
     if (b.axis == std::array<double, 3>{})
       fail(r.name("axis"), "[0, 0, 0]", "must be a non-zero direction");
   }
-  if (read_array(r, "orientation", b.orientation, false) &&
-      b.orientation[0] == 0.0 && b.orientation[1] == 0.0 && b.orientation[2] == 0.0 &&
-      b.orientation[3] != 0.0)
+  if (read_array(r, "orientation", b.orientation, false) && b.orientation[0] == 0.0 &&
+      b.orientation[1] == 0.0 && b.orientation[2] == 0.0 && b.orientation[3] != 0.0)
     fail(r.name("orientation"), describe(*t.get("orientation")),
          "must be [ax, ay, az, degrees] with a non-zero axis");
   b.position = {0.5 * container.size_x, 0.5 * container.size_y, b.position[2]};
@@ -200,6 +309,7 @@ BodySpec read_body(const toml::table& t, std::size_t index, const std::string& b
            "give either segments or a constant velocity and angular_velocity, not both");
     read_segments(r, s, b);
   }
+  read_motion(r, t, b, base_dir);
   r.number(
       "depth", b.depth, [](double v) { return std::isfinite(v) && v >= 0.0; },
       "must be a number >= 0 (m below the free surface; 0: none)");
@@ -261,7 +371,31 @@ json body_spec_to_json(const BodySpec& b) {
   }
   j["orientation"] = arr(b.orientation);
   j["position"] = arr(b.position);
-  if (b.segments.empty()) {
+  j["motion"] = kMotionWords[static_cast<int>(b.motion)];
+  switch (b.motion) {
+    case BodyMotion::kPrescribed:
+    case BodyMotion::kFree:
+      break;
+    case BodyMotion::kTable:
+      j["table"] = b.table;
+      break;
+    case BodyMotion::kServo:
+      j["servo_axis"] = arr(b.servo_axis);
+      j["servo_force"] = b.servo_force;
+      j["servo_max_speed"] = b.servo_max_speed;
+      j["servo_gain"] = b.servo_gain;
+      j["servo_integral_gain"] = b.servo_integral_gain;
+      break;
+  }
+  if (b.motion == BodyMotion::kFree) {
+    if (b.density > 0.0) j["density"] = b.density;
+    if (b.mass > 0.0) j["mass"] = b.mass;
+    j["inertia"] = arr(b.inertia);
+    j["translation_axis"] = arr(b.translation_axis);
+    j["fixed_orientation"] = b.fixed_orientation;
+  }
+  if (b.motion == BodyMotion::kTable || b.motion == BodyMotion::kServo) {
+  } else if (b.segments.empty()) {
     j["velocity"] = arr(b.velocity);
     j["angular_velocity"] = arr(b.angular_velocity);
   } else {

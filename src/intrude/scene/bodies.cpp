@@ -7,6 +7,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "intrude/scene/measure.hpp"
+
 namespace intrude {
 
 namespace {
@@ -50,7 +52,39 @@ Body make_body(const BodySpec& spec, std::uint32_t material, double time) {
   b.orientation = normalized(from_axis_angle({o[0], o[1], o[2]}, o[3] * M_PI / 180.0) * axis_turn);
   if (b.orientation == Quat{1.0, 0.0, 0.0, 0.0} || b.orientation.is_identity()) b.orientation = {};
   b.reference = c;
-  if (spec.segments.empty()) {
+  switch (spec.motion) {
+    case BodyMotion::kPrescribed:
+      break;
+    case BodyMotion::kTable:
+      b.motion.kind = MotionKind::kTable;
+      b.motion.table = read_motion_table(spec.table);  // relative; add_bodies places it
+      break;
+    case BodyMotion::kServo: {
+      b.motion.kind = MotionKind::kServo;
+      const Vec3 a = vec(spec.servo_axis);
+      b.motion.servo = {(1.0 / norm(a)) * a, spec.servo_force, spec.servo_max_speed,
+                        spec.servo_gain, spec.servo_integral_gain};
+      break;
+    }
+    case BodyMotion::kFree: {
+      b.motion.kind = MotionKind::kFree;
+      MassProperties mp = mass_properties(b.shape, 1.0);
+      const double density = spec.density > 0.0 ? spec.density : spec.mass / mp.mass;
+      mp = mass_properties(b.shape, density);
+      FreeBodyProperties f = free_body(mp);
+      const auto& I = spec.inertia;
+      if (I != std::array<double, 6>{})
+        f.inertia = {{{I[0], I[3], I[4]}, {I[3], I[1], I[5]}, {I[4], I[5], I[2]}}};
+      const Vec3 axis = vec(spec.translation_axis);
+      f.translation_axis = norm(axis) > 0.0 ? (1.0 / norm(axis)) * axis : Vec3{};
+      f.fixed_orientation = spec.fixed_orientation;
+      b.motion.free = f;
+      b.reference = c + mp.center_offset;  // a free body turns about its centre of mass
+      break;
+    }
+  }
+  if (spec.motion == BodyMotion::kTable || spec.motion == BodyMotion::kServo) {
+  } else if (spec.segments.empty()) {
     b.velocity = vec(spec.velocity);
     b.angular_velocity = vec(spec.angular_velocity);
   } else {
@@ -72,12 +106,13 @@ Body make_body(const BodySpec& spec, std::uint32_t material, double time) {
   return b;
 }
 
-double lowest_point(const Body& b) {
-  const Vec3 down{0.0, 0.0, -1.0};
-  if (b.orientation.is_identity()) return support(b.shape, down).z;
-  const Vec3 p = support(b.shape, rotate_inverse(b.orientation, down));
-  return b.reference.z + rotate(b.orientation, p - b.reference).z;
+Vec3 support_point(const Body& b, const Vec3& u) {
+  if (b.orientation.is_identity()) return support(b.shape, u);
+  const Vec3 p = support(b.shape, rotate_inverse(b.orientation, u));
+  return b.reference + rotate(b.orientation, p - b.reference);
 }
+
+double lowest_point(const Body& b) { return support_point(b, {0.0, 0.0, -1.0}).z; }
 
 PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_height) {
   PlacedBodies placed;
@@ -101,12 +136,29 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
       world.materials.set_interaction(other, mat, 1.0, 0.0);  // bodies do not touch each other
     world.materials.set_interaction(mat, mat, 1.0, 0.0);
     Body b = make_body(spec, mat, world.time());
-    const double lift = surface_height + spec.position[2] - lowest_point(b);
+    // Its lowest point position[2] above the highest grain beneath its footprint (as the
+    // paper's rods start), or above the free surface where no grain lies beneath.
+    const double rmax = 0.5 * cfg.particles.largest_diameter();
+    const auto far = [&](const Vec3& u) { return dot(support_point(b, u), u); };
+    const double top =
+        highest_grain_top(world.particles, -far({-1, 0, 0}) - rmax, far({1, 0, 0}) + rmax,
+                          -far({0, -1, 0}) - rmax, far({0, 1, 0}) + rmax);
+    const double base = top > -1e300 ? top : surface_height;
+    const double lift = base + spec.position[2] - lowest_point(b);
     const Vec3 dz{0.0, 0.0, lift};
     translate(b.shape, dz);
     b.reference += dz;
     for (MotionSegment& s : b.motion.segments)
       if (s.has_pivot) s.pivot.z += surface_height;  // given as a height above the surface
+    if (b.motion.kind == MotionKind::kTable) {
+      // The table moves the body from its placed pose, from the start of the run on.
+      MotionTable& tab = b.motion.table;
+      for (std::size_t k = 0; k < tab.time.size(); ++k) {
+        tab.time[k] += world.time();
+        tab.position[k] = b.reference + tab.position[k];
+        tab.orientation[k] = normalized(tab.orientation[k] * b.orientation);
+      }
+    }
     // A body must start clear of every grain.
     const Particles& p = world.particles;
     for (std::size_t g = 0; g < p.size(); ++g) {
@@ -158,9 +210,8 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
     res.bodies[k].max_depth = prev[k].depth;
   }
   const std::uint64_t max_steps =
-      cfg.run.duration > 0.0
-          ? static_cast<std::uint64_t>(std::ceil(cfg.run.duration / dt - 1e-9))
-          : std::numeric_limits<std::uint64_t>::max();
+      cfg.run.duration > 0.0 ? static_cast<std::uint64_t>(std::ceil(cfg.run.duration / dt - 1e-9))
+                             : std::numeric_limits<std::uint64_t>::max();
   const auto every = static_cast<std::uint64_t>(cfg.run.output_every);
   const std::size_t lead = 0;  // the snapshot depths follow the first body
   auto last_report = Clock::now();

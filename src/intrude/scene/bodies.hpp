@@ -39,7 +39,7 @@ struct BodyRecord {
 struct BodiesResult {
   std::vector<BodyRecord> bodies;
   std::uint64_t steps = 0;
-  double duration = 0.0;  // s simulated
+  double duration = 0.0;   // s simulated
   std::string stopped_by;  // "duration" or "depth of NAME"
   double wall_time = 0.0;  // s
   StageTimes stage_times;
@@ -48,10 +48,12 @@ struct BodiesResult {
 // The body a spec describes (shape, orientation, material index, motion starting at `time`),
 // with its reference point at (x, y, 0) of the spec's position; place_on_surface lifts it.
 Body make_body(const BodySpec& spec, std::uint32_t material, double time);
-// Height of the body's lowest point, m.
+// The body's point farthest along the unit direction u, and the height of its lowest point, m.
+Vec3 support_point(const Body& b, const Vec3& u);
 double lowest_point(const Body& b);
 
-// Adds the config's bodies over the free surface at `surface_height`, each with a material of
+// Adds the config's bodies, each with its lowest point position[2] above the highest grain
+// beneath its footprint (above `surface_height` where there is none), each with a material of
 // its own; throws std::invalid_argument naming intruders[i] when a body starts overlapping a
 // grain or outside the container's footprint.
 PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_height);

@@ -125,6 +125,8 @@ struct SegmentSpec {
   bool operator==(const SegmentSpec&) const = default;
 };
 
+enum class BodyMotion { kPrescribed, kTable, kServo, kFree };
+
 struct BodySpec {
   std::string name;
   BodyShape shape = BodyShape::kBox;
@@ -144,6 +146,17 @@ struct BodySpec {
   std::array<double, 3> velocity{};
   std::array<double, 3> angular_velocity{};  // rad/s
   std::vector<SegmentSpec> segments;         // replace velocity/angular_velocity when given
+  BodyMotion motion = BodyMotion::kPrescribed;
+  std::string table;  // table motion: CSV of t, x, y, z [, rx, ry, rz | qw, qx, qy, qz]
+  // Servo: pressed along servo_axis towards servo_force (N), speed capped at servo_max_speed.
+  std::array<double, 3> servo_axis{0.0, 0.0, -1.0};
+  double servo_force = 0.0, servo_max_speed = 0.0, servo_gain = 1.0, servo_integral_gain = 0.0;
+  // Free: density (kg/m^3) or mass (kg) of a uniform solid; inertia [Ixx, Iyy, Izz, Ixy, Ixz,
+  // Iyz] about the centre of mass in the body frame (all 0: from the shape); constraints.
+  double density = 0.0, mass = 0.0;
+  std::array<double, 6> inertia{};
+  std::array<double, 3> translation_axis{};  // 0: free; else translation along it only
+  bool fixed_orientation = false;
   double depth = 0.0;  // m below the free surface of its lowest point that ends the run (0: none)
   SurfaceMaterialSpec material;
   bool operator==(const BodySpec&) const = default;
