@@ -167,25 +167,52 @@ void print_bodies_results(const fs::path& out, const World& world, const BedStat
   fmt::print("results in {}\n", out.string());
 }
 
-// A run of [[intruders]]: the settled bed, the bodies over its surface, bodies/NAME.csv.
+// A run of [[intruders]]: the settled bed, the bodies over it, bodies/NAME.csv; resumed from
+// OUT/bodies.checkpoint when one of the same config exists.
 int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, bool quiet) {
   ProgressPrinter progress(!quiet);
   const fs::path snapshot_dir = out / "snapshots";
+  const fs::path ckpt = out / "bodies.checkpoint";
+  const std::string fp = run_fingerprint(cfg);
   World world = make_container(cfg);
   CheckpointedBed bed;
-  bed.cached = settled_bed(cfg, world, bed.stats, progress, out);
-  write_text_atomically(out / "bed.csv", bed_csv(world.particles));
-  if (cfg.output.snapshots) save_snapshot(snapshot_dir, world, cfg, nullptr, 0.0, "rest");
-  const PlacedBodies placed = add_bodies(world, cfg, bed.stats.surface_height);
+  BodiesResume resume;
+  PlacedBodies placed;
+  const bool resumed = try_resume(ckpt, [&](std::istream& in) {
+    if (!read_bodies_checkpoint(in, fp, resume, bed)) return false;
+    placed =
+        add_bodies(world, cfg, bed.stats.surface_height, &resume.placed, resume.state.start_time);
+    read_bodies_checkpoint_world(in, world);
+    return true;
+  });
+  if (resumed) {
+    fmt::print(stderr, "intrude: resuming the bodies from {} (t = {:.4f} s)\n", ckpt.string(),
+               world.time() - resume.state.start_time);
+  } else {
+    world = make_container(cfg);
+    bed.cached = settled_bed(cfg, world, bed.stats, progress, out);
+    write_text_atomically(out / "bed.csv", bed_csv(world.particles));
+    if (cfg.output.snapshots) save_snapshot(snapshot_dir, world, cfg, nullptr, 0.0, "rest");
+    placed = add_bodies(world, cfg, bed.stats.surface_height);
+  }
   warn_about_packing(cfg, bed.stats);
+  Throttle throttle(cfg.run.checkpoint_interval);
   const BodiesResult res = run_bodies(
       world, cfg, placed, bed.stats.surface_height, [&](const Progress& p) { progress(p); },
       [&](const World& w, double depth, const std::string& label) {
         if (cfg.output.snapshots) save_snapshot(snapshot_dir, w, cfg, nullptr, depth, label);
-      });
+      },
+      [&](const World& w, const BodiesResume& now) {
+        if (!throttle.due()) return;
+        write_atomically(
+            ckpt, [&](std::ostream& os) { write_bodies_checkpoint(os, fp, w, now, bed); }, true);
+      },
+      100, resumed ? &resume : nullptr);
   progress.finish();
   if (cfg.output.snapshots) write_snapshot_series(snapshot_dir);
   write_bodies_outputs(out, cfg, bed.stats, bed.cached, res, run_figures(world, threads));
+  std::error_code rm_ec;
+  fs::remove(ckpt, rm_ec);  // finished: nothing left to resume
   print_bodies_results(out, world, bed.stats, bed.cached, res, threads);
   return 0;
 }

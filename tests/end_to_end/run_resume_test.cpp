@@ -96,4 +96,42 @@ TEST(RunResume, KilledTwiceEqualsUninterrupted) {
   fs::remove_all(dir);
 }
 
+// A run of [[intruders]] (a free ball dropped in, a box turning about a pivot on a
+// segment, then sinking) killed during the bodies' motion resumes to the same bodies/NAME.csv,
+// here on another thread count.
+TEST(RunResume, BodiesKilledEqualsUninterrupted) {
+  const fs::path dir = fs::temp_directory_path() / ("intrude_bodies_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "bodies.toml")
+      << "[particles]\ndiameter = 0.006\n[container]\nsize = [0.06, 0.05]\nfill_height = 0.045\n"
+         "[run]\nthreads = 1\noutput_every = 20\nduration = 0.03\ncheckpoint_interval = 1e-9\n"
+         "[output]\nsnapshots = false\n[bed]\ncache_dir = \""
+      << (dir / "cache").string()
+      << "\"\n"
+         "[[intruders]]\nname = \"ball\"\nshape = \"sphere\"\nradius = 0.006\n"
+         "position = [0.02, 0.025, 0.001]\nmotion = \"free\"\ndensity = 7800\n"
+         "velocity = [0, 0, -1]\n"
+         "[[intruders]]\nname = \"paddle\"\nshape = \"box\"\nsize = [0.004, 0.03, 0.012]\n"
+         "position = [0.045, 0.025, 0.001]\n"
+         "[[intruders.segments]]\nduration = 0.01\nvelocity = [0, 0, -0.5]\n"
+         "[[intruders.segments]]\nangular_velocity = [0, 20, 0]\n"
+         "pivot = [0.045, 0.025, 0.02]\n";
+  ASSERT_EQ(wait_exit(spawn(args_for(dir / "bodies.toml", dir / "whole"))), 0);
+  auto args = args_for(dir / "bodies.toml", dir / "split");
+  args.push_back("--set");
+  args.push_back("run.threads=2");
+  ASSERT_TRUE(kill_when(args, dir / "split" / "bodies.checkpoint")) << "not killed while moving";
+  EXPECT_FALSE(fs::exists(dir / "split" / "summary.json"));
+  ASSERT_EQ(wait_exit(spawn(args)), 0);
+  for (const char* body : {"ball", "paddle"}) {
+    const fs::path name = fs::path("bodies") / (std::string(body) + ".csv");
+    const std::string whole = slurp(dir / "whole" / name);
+    EXPECT_GT(whole.size(), 1000u);
+    EXPECT_EQ(whole, slurp(dir / "split" / name)) << body;
+  }
+  EXPECT_FALSE(fs::exists(dir / "split" / "bodies.checkpoint"));
+  fs::remove_all(dir);
+}
+
 }  // namespace

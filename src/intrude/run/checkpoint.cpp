@@ -81,4 +81,53 @@ bool read_intrusion_checkpoint(std::istream& in, const std::string& fingerprint,
   return true;
 }
 
+void write_bodies_checkpoint(std::ostream& out, const std::string& fingerprint, const World& world,
+                             const BodiesResume& r, const CheckpointedBed& bed) {
+  nlohmann::json record = bed_stats_json(bed.stats);
+  record["cached"] = bed.cached;
+  put(out, kBodiesCheckpointMagic);
+  put_string(out, fingerprint);
+  put(out, r.state);
+  put(out, static_cast<std::uint64_t>(r.bodies.size()));
+  for (std::size_t k = 0; k < r.bodies.size(); ++k) {
+    const BodyRecord& b = r.bodies[k];
+    put_string(out, b.name);
+    put(out, b.peak_force);
+    put(out, b.max_depth);
+    put(out, r.prev[k]);
+    put(out, r.placed.start_reference[k]);
+    put_vec(out, b.samples);
+  }
+  put_string(out, record.dump());
+  world.save(out);
+}
+
+bool read_bodies_checkpoint(std::istream& in, const std::string& fingerprint, BodiesResume& resume,
+                            CheckpointedBed& bed) {
+  if (!header_matches(in, kBodiesCheckpointMagic, fingerprint)) return false;
+  BodiesResume r;
+  get(in, r.state);
+  std::uint64_t n = 0;
+  get(in, n);
+  if (n > 100000) throw std::runtime_error("checkpoint is corrupt (body count)");
+  r.bodies.resize(n);
+  r.prev.resize(n);
+  r.placed.start_reference.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    BodyRecord& b = r.bodies[k];
+    b.name = get_string(in);
+    get(in, b.peak_force);
+    get(in, b.max_depth);
+    get(in, r.prev[k]);
+    get(in, r.placed.start_reference[k]);
+    get_vec(in, b.samples);
+  }
+  const nlohmann::json record = nlohmann::json::parse(get_string(in));
+  bed = {bed_stats_from_json(record), record.value("cached", false)};
+  resume = std::move(r);
+  return true;
+}
+
+void read_bodies_checkpoint_world(std::istream& in, World& world) { world.load(in); }
+
 }  // namespace intrude

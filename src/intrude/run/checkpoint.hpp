@@ -8,6 +8,9 @@
 //   intrusion: u64 "ITNRCK01" | string fingerprint | IntrusionState (raw) |
 //              u64 n | n ForceSample (raw) | string bed record (JSON, bed_stats_json + "cached") |
 //              World (with the two rods)
+//   bodies:    u64 "ITBDCK01" | string fingerprint | BodiesState (raw) | u64 n, then per body:
+//              string name | peak force, max depth (f64) | last sample (raw) | start reference |
+//              u64 m | m BodySample (raw); then string bed record (JSON) | World
 #pragma once
 
 #include <cstdint>
@@ -16,12 +19,14 @@
 #include <vector>
 
 #include "intrude/scene/bed.hpp"
+#include "intrude/scene/bodies.hpp"
 #include "intrude/scene/intrusion.hpp"
 
 namespace intrude {
 
 inline constexpr std::uint64_t kBedCheckpointMagic = 0x32304c5452415042ull;        // "BPARTL02"
 inline constexpr std::uint64_t kIntrusionCheckpointMagic = 0x31304b43524e5449ull;  // "ITNRCK01"
+inline constexpr std::uint64_t kBodiesCheckpointMagic = 0x31304b4344425449ull;     // "ITBDCK01"
 
 // What a checkpoint must match to be resumed: the resolved config, except what cannot change
 // results (run environment and outputs).
@@ -49,5 +54,14 @@ void write_intrusion_checkpoint(std::ostream& out, const std::string& fingerprin
 // bed, when the file is not an intrusion checkpoint or belongs to another fingerprint.
 bool read_intrusion_checkpoint(std::istream& in, const std::string& fingerprint, World& world,
                                IntrusionResume& resume, CheckpointedBed& bed);
+
+void write_bodies_checkpoint(std::ostream& out, const std::string& fingerprint, const World& world,
+                             const BodiesResume& state, const CheckpointedBed& bed);
+// Reads the records of a bodies checkpoint, not the world: `resume.placed.start_reference` says
+// where to put the placeholder bodies (add_bodies) before read_bodies_checkpoint_world. False
+// when the file is not a bodies checkpoint or belongs to another fingerprint.
+bool read_bodies_checkpoint(std::istream& in, const std::string& fingerprint, BodiesResume& resume,
+                            CheckpointedBed& bed);
+void read_bodies_checkpoint_world(std::istream& in, World& world);
 
 }  // namespace intrude

@@ -114,8 +114,10 @@ Vec3 support_point(const Body& b, const Vec3& u) {
 
 double lowest_point(const Body& b) { return support_point(b, {0.0, 0.0, -1.0}).z; }
 
-PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_height) {
+PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_height,
+                        const PlacedBodies* start, double start_time) {
   PlacedBodies placed;
+  const double t0 = start ? start_time : world.time();
   for (std::size_t i = 0; i < cfg.bodies.size(); ++i) {
     const BodySpec& spec = cfg.bodies[i];
     const std::string key = fmt::format("config error: intruders[{}] ('{}')", i, spec.name);
@@ -135,7 +137,7 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
     for (std::uint32_t other = 1; other < mat; ++other)
       world.materials.set_interaction(other, mat, 1.0, 0.0);  // bodies do not touch each other
     world.materials.set_interaction(mat, mat, 1.0, 0.0);
-    Body b = make_body(spec, mat, world.time());
+    Body b = make_body(spec, mat, t0);
     // Its lowest point position[2] above the highest grain beneath its footprint (as the
     // paper's rods start), or above the free surface where no grain lies beneath.
     const double rmax = 0.5 * cfg.particles.largest_diameter();
@@ -144,7 +146,8 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
         highest_grain_top(world.particles, -far({-1, 0, 0}) - rmax, far({1, 0, 0}) + rmax,
                           -far({0, -1, 0}) - rmax, far({0, 1, 0}) + rmax);
     const double base = top > -1e300 ? top : surface_height;
-    const double lift = base + spec.position[2] - lowest_point(b);
+    const double lift = start ? start->start_reference.at(i).z - b.reference.z
+                              : base + spec.position[2] - lowest_point(b);
     const Vec3 dz{0.0, 0.0, lift};
     translate(b.shape, dz);
     b.reference += dz;
@@ -154,7 +157,7 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
       // The table moves the body from its placed pose, from the start of the run on.
       MotionTable& tab = b.motion.table;
       for (std::size_t k = 0; k < tab.time.size(); ++k) {
-        tab.time[k] += world.time();
+        tab.time[k] += t0;
         tab.position[k] = b.reference + tab.position[k];
         tab.orientation[k] = normalized(tab.orientation[k] * b.orientation);
       }
@@ -172,6 +175,7 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
             p.position[g].y, p.position[g].z, -gap, surface_height));
     }
     placed.body.push_back(world.bodies.size());
+    placed.start_reference.push_back(b.reference);
     world.add_body(std::move(b));
   }
   return placed;
@@ -179,16 +183,25 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
 
 BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& placed,
                         double surface_height, const ProgressFn& progress,
-                        const BodiesSnapshotFn& snapshot) {
+                        const BodiesSnapshotFn& snapshot, const BodiesCheckpointFn& checkpoint,
+                        std::uint64_t checkpoint_every, BodiesResume* resume) {
   using Clock = std::chrono::steady_clock;
   const auto t_start = Clock::now();
   const double dt = cfg.run.timestep;
-  const double t0 = world.time();
-  const StageTimes times0 = world.stage_times();
+  BodiesState st;
+  st.start_time = world.time();
+  st.times_at_start = world.stage_times();
   BodiesResult res;
   const std::size_t nb = placed.body.size();
   res.bodies.resize(nb);
   std::vector<BodySample> prev(nb);
+  if (resume) {
+    st = resume->state;
+    res.bodies = std::move(resume->bodies);
+    prev = resume->prev;
+  }
+  const double t0 = st.start_time;
+  const StageTimes times0 = st.times_at_start;
   const auto sample = [&](std::size_t k, double work) {
     const Body& b = world.bodies[placed.body[k]];
     BodySample s;
@@ -203,19 +216,21 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
     s.work = work;
     return s;
   };
-  for (std::size_t k = 0; k < nb; ++k) {
-    res.bodies[k].name = world.bodies[placed.body[k]].name;
-    prev[k] = sample(k, 0.0);
-    res.bodies[k].samples.push_back(prev[k]);
-    res.bodies[k].max_depth = prev[k].depth;
-  }
+  if (!resume)
+    for (std::size_t k = 0; k < nb; ++k) {
+      res.bodies[k].name = world.bodies[placed.body[k]].name;
+      prev[k] = sample(k, 0.0);
+      res.bodies[k].samples.push_back(prev[k]);
+      res.bodies[k].max_depth = prev[k].depth;
+    }
   const std::uint64_t max_steps =
       cfg.run.duration > 0.0 ? static_cast<std::uint64_t>(std::ceil(cfg.run.duration / dt - 1e-9))
                              : std::numeric_limits<std::uint64_t>::max();
   const auto every = static_cast<std::uint64_t>(cfg.run.output_every);
   const std::size_t lead = 0;  // the snapshot depths follow the first body
   auto last_report = Clock::now();
-  std::uint64_t step = 0;
+  std::uint64_t step = st.step;
+  const std::uint64_t first_step = st.step;
   bool done = false;
   while (!done && step < max_steps) {
     // The second half kick of the grains is left to the next step (the same results, one pass
@@ -251,6 +266,13 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
     const bool last = done || step == max_steps;
     if (step % every == 0 || last)
       for (std::size_t k = 0; k < nb; ++k) res.bodies[k].samples.push_back(prev[k]);
+    if (checkpoint && !last && step % checkpoint_every == 0) {
+      world.finish_step();
+      BodiesResume now{st, res.bodies, prev, placed};
+      now.state.step = step;
+      now.state.wall_time_before += std::chrono::duration<double>(Clock::now() - t_start).count();
+      checkpoint(world, now);
+    }
     if (progress && (last || Clock::now() - last_report > std::chrono::seconds(2))) {
       last_report = Clock::now();
       const double elapsed = std::chrono::duration<double>(last_report - t_start).count();
@@ -259,14 +281,16 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
                                   ? std::clamp(prev[lead].depth / cfg.bodies[lead].depth, 0.0, 1.0)
                                   : 0.0;
       progress({"bodies", fraction, world.time(), prev[lead].depth,
-                elapsed > 0 ? world.particles.size() * double(step) / elapsed : 0.0, elapsed});
+                elapsed > 0 ? world.particles.size() * double(step - first_step) / elapsed : 0.0,
+                elapsed});
     }
   }
   world.finish_step();
   if (res.stopped_by.empty()) res.stopped_by = "duration";
   res.steps = step;
   res.duration = world.time() - t0;
-  res.wall_time = std::chrono::duration<double>(Clock::now() - t_start).count();
+  res.wall_time =
+      st.wall_time_before + std::chrono::duration<double>(Clock::now() - t_start).count();
   const StageTimes& t1 = world.stage_times();
   res.stage_times = {t1.neighbor - times0.neighbor, t1.pair - times0.pair,
                      t1.boundary - times0.boundary, t1.integrate - times0.integrate};

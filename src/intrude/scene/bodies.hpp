@@ -12,9 +12,11 @@
 
 namespace intrude {
 
-// The bodies of a run: their indices in world.bodies, in config order.
+// The bodies of a run: their indices in world.bodies, in config order, and where their
+// reference points were placed (a resumed run places them there again).
 struct PlacedBodies {
   std::vector<std::size_t> body;
+  std::vector<Vec3> start_reference;
 };
 
 // One row of bodies/NAME.csv. Force and torque: of the grains on the body (torque about its
@@ -56,12 +58,37 @@ double lowest_point(const Body& b);
 // beneath its footprint (above `surface_height` where there is none), each with a material of
 // its own; throws std::invalid_argument naming intruders[i] when a body starts overlapping a
 // grain or outside the container's footprint.
-PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_height);
+// With `start`, a resumed run's placeholders: the bodies are put where `start` says (their
+// motion tables and segments timed from start_time), without looking at grains.
+PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_height,
+                        const PlacedBodies* start = nullptr, double start_time = 0.0);
+
+// Where a run of bodies stands, for checkpoints (plain data).
+struct BodiesState {
+  std::uint64_t step = 0;
+  double start_time = 0.0;        // s, the world's time when the bodies were placed
+  double wall_time_before = 0.0;  // s spent before this process
+  StageTimes times_at_start{};
+};
+
+// A run of bodies continued from a checkpoint: where it stood, the records so far, the last
+// sample of each body and where the bodies were placed.
+struct BodiesResume {
+  BodiesState state;
+  std::vector<BodyRecord> bodies;
+  std::vector<BodySample> prev;
+  PlacedBodies placed;
+};
+
+// Called every `checkpoint_every` steps (the caller decides how often to write one).
+using BodiesCheckpointFn = std::function<void(const World&, const BodiesResume&)>;
 
 using BodiesSnapshotFn = std::function<void(const World&, double depth, const std::string& label)>;
 
 BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& placed,
                         double surface_height, const ProgressFn& progress,
-                        const BodiesSnapshotFn& snapshot = {});
+                        const BodiesSnapshotFn& snapshot = {},
+                        const BodiesCheckpointFn& checkpoint = {},
+                        std::uint64_t checkpoint_every = 100, BodiesResume* resume = nullptr);
 
 }  // namespace intrude
