@@ -4,11 +4,14 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <ostream>
 #include <sstream>
 
+#include "intrude/io/body_spec.hpp"
 #include "intrude/io/toml_reader.hpp"
+#include "intrude/scene/bodies.hpp"
 
 namespace intrude {
 
@@ -58,10 +61,10 @@ Scene parse_scene(const std::string& toml_text, const std::string& source) {
   for (const auto& [k, v] : root) {
     const std::string key(k.str());
     if (key != "simulation" && key != "materials" && key != "interactions" && key != "particles" &&
-        key != "planes")
+        key != "planes" && key != "intruders")
       fail(key, describe(v),
            "unknown key; a scene has [simulation], [materials.NAME], "
-           "[[interactions]], [[particles]] and [[planes]]");
+           "[[interactions]], [[particles]], [[planes]] and [[intruders]]");
   }
   Scene sc;
   World& w = sc.world;
@@ -150,6 +153,39 @@ Scene parse_scene(const std::string& toml_text, const std::string& source) {
       b.shape = Plane{point, (1.0 / len) * normal};
       b.reference = point;
       w.bodies.push_back(b);
+    }
+  }
+  // [[intruders]] as in run configs (io/body_spec.hpp), each with a material of its own that
+  // meets every particle material with its restitution and friction; position is the reference
+  // point's, absolute (a scene has no bed surface).
+  if (const toml::array* bodies = array_of_tables(root, "intruders")) {
+    const std::vector<BodySpec> specs = read_body_specs(
+        *bodies, std::filesystem::path(source).parent_path().string(), ContainerSpec{});
+    for (std::size_t i = 0; i < specs.size(); ++i) {
+      if (!bodies->at(i).as_table()->contains("position"))
+        fail(fmt::format("intruders[{}].position", i), "missing",
+             "is required in a scene: the reference point [x, y, z] (m)");
+      const BodySpec& spec = specs[i];
+      const std::uint32_t n_particle_materials = w.materials.size();
+      Material m;
+      m.name = "intruder " + spec.name;
+      m.youngs_modulus = spec.material.youngs_modulus;
+      m.poisson_ratio = spec.material.poisson_ratio;
+      const std::uint32_t mat = w.materials.add(m);
+      for (std::uint32_t a = 0; a < n_particle_materials; ++a)
+        w.materials.set_interaction(a, mat, spec.material.restitution, spec.material.friction);
+      for (std::uint32_t a = n_particle_materials; a <= mat; ++a)
+        w.materials.set_interaction(a, mat, 1.0, 0.0);  // bodies do not touch each other
+      Body b = make_body(spec, mat, 0.0);
+      const Vec3 dz{0.0, 0.0, spec.position[2]};
+      translate(b.shape, dz);
+      b.reference += dz;
+      if (b.motion.kind == MotionKind::kTable)
+        for (std::size_t k = 0; k < b.motion.table.time.size(); ++k) {
+          b.motion.table.position[k] = b.reference + b.motion.table.position[k];
+          b.motion.table.orientation[k] = normalized(b.motion.table.orientation[k] * b.orientation);
+        }
+      w.bodies.push_back(std::move(b));
     }
   }
   // Every pair of materials that can meet needs restitution and friction.
