@@ -6,8 +6,8 @@
 
 #include <cmath>
 
-#include "intrude/sim/world.hpp"
 #include "../support/scenes.hpp"
+#include "intrude/sim/world.hpp"
 
 namespace intrude {
 namespace {

@@ -70,6 +70,21 @@ TEST(BodyConfig, ResolvedConfigRoundTripsThroughJsonAndToml) {
   EXPECT_FALSE(config_to_json(c)["intruders"].is_object());  // the rods' keys are not written
 }
 
+TEST(BodyConfig, SetOverridesAKeyOfOneBody) {
+  const RunConfig c = parse_run_config(
+      kBodies, "t", {"intruders[2].velocity=[0, 0, -2]", "intruders[1].radius=0.003"});
+  EXPECT_EQ(c.bodies[2].velocity, (std::array<double, 3>{0, 0, -2}));
+  EXPECT_EQ(c.bodies[1].radius, 0.003);
+  try {
+    parse_run_config(kBodies, "t", {"intruders[3].radius=1"});
+    ADD_FAILURE();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("intruders[3].radius = 1: --set of a body's key"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(BodyConfig, MeshPathsAreTakenFromTheConfigsFolder) {
   const RunConfig c = parse_run_config(
       "[run]\nduration = 0.1\n[[intruders]]\nshape = \"mesh\"\nmesh = \"feet/foot.stl\"\n",

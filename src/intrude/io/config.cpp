@@ -164,6 +164,28 @@ void apply_override(toml::table& root, const std::string& assignment) {
                       ": expected key=value, e.g. --set intruders.gap_over_d=3");
   const std::string key = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
+  if (key.starts_with("intruders[")) {  // a key of one [[intruders]] table: intruders[i].key
+    const auto close = key.find("].");
+    std::size_t index = 0;
+    const std::string digits = key.substr(10, close == std::string::npos ? 0 : close - 10);
+    const bool number = !digits.empty() && digits.find_first_not_of("0123456789") == digits.npos;
+    if (number) index = std::stoul(digits);
+    toml::array* bodies = root["intruders"].as_array();
+    if (!number || !bodies || index >= bodies->size() || !bodies->at(index).is_table())
+      fail(key, text,
+           fmt::format("--set of a body's key needs intruders[i].KEY with i below the number "
+                       "of [[intruders]] tables ({})",
+                       bodies ? bodies->size() : 0));
+    toml::table& t = *bodies->at(index).as_table();
+    const std::string name = key.substr(close + 2);
+    try {
+      toml::table parsed = toml::parse("v = " + text);
+      t.insert_or_assign(name, *parsed["v"].node());
+    } catch (const toml::parse_error&) {
+      t.insert_or_assign(name, text);  // a word: a shape, a motion, a name
+    }
+    return;
+  }
   const KeyDef* k = find_config_key(key);
   if (!k) {
     if (is_section(key))
