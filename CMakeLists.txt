@@ -49,7 +49,7 @@ intrude_module(neighbor SOURCES src/intrude/neighbor/cell_grid.cpp src/intrude/n
                DEPS intrude_core)
 intrude_module(contact SOURCES src/intrude/contact/hertz_batch.cpp src/intrude/contact/batch_gather.cpp
                DEPS intrude_core)
-intrude_module(boundary SOURCES src/intrude/boundary/body.cpp src/intrude/boundary/motion.cpp
+intrude_module(boundary SOURCES src/intrude/boundary/body.cpp src/intrude/boundary/tessellate.cpp src/intrude/boundary/motion.cpp
                DEPS intrude_core)
 intrude_module(sim SOURCES src/intrude/sim/world.cpp src/intrude/sim/block_schedule.cpp
                src/intrude/sim/integrate_stage.cpp src/intrude/sim/neighbor_stage.cpp

@@ -200,7 +200,9 @@ int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, b
   const BodiesResult res = run_bodies(
       world, cfg, placed, bed.stats.surface_height, [&](const Progress& p) { progress(p); },
       [&](const World& w, double depth, const std::string& label) {
-        if (cfg.output.snapshots) save_snapshot(snapshot_dir, w, cfg, nullptr, depth, label);
+        if (!cfg.output.snapshots) return;
+        save_snapshot(snapshot_dir, w, cfg, nullptr, depth, label);
+        save_bodies_surface(snapshot_dir, w, placed, label);
       },
       [&](const World& w, const BodiesResume& now) {
         if (!throttle.due()) return;
@@ -209,7 +211,12 @@ int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, b
       },
       100, resumed ? &resume : nullptr);
   progress.finish();
-  if (cfg.output.snapshots) write_snapshot_series(snapshot_dir);
+  if (cfg.output.snapshots) {
+    const double depth = res.bodies.front().samples.back().depth;
+    save_snapshot(snapshot_dir, world, cfg, nullptr, depth, "end");
+    save_bodies_surface(snapshot_dir, world, placed, "end");
+    write_snapshot_series(snapshot_dir);
+  }
   write_bodies_outputs(out, cfg, bed.stats, bed.cached, res, run_figures(world, threads));
   std::error_code rm_ec;
   fs::remove(ckpt, rm_ec);  // finished: nothing left to resume

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "intrude/boundary/body.hpp"
+#include "intrude/boundary/tessellate.hpp"
 
 namespace intrude {
 namespace {
@@ -259,6 +260,55 @@ TEST(Body, SegmentsTurnAboutAPivotThenMoveStraight) {
   expect_vec(b.reference, {0.0, 0.1, -0.1}, 1e-13);
   expect_vec(b.velocity, {0, 0, -0.2}, 0.0);
   EXPECT_EQ(b.angular_velocity, Vec3{});
+}
+
+}  // namespace
+}  // namespace intrude
+
+namespace intrude {
+namespace {
+
+// Volume enclosed by outward triangles (divergence theorem) and their summed area vectors.
+std::pair<double, Vec3> enclosed(const SurfaceTriangles& s) {
+  double v = 0.0;
+  Vec3 area{};
+  for (const auto& t : s.triangles) {
+    const Vec3 &a = s.points[t[0]], &b = s.points[t[1]], &c = s.points[t[2]];
+    v += dot(a, cross(b, c)) / 6.0;
+    area += 0.5 * cross(b - a, c - a);
+  }
+  return {v, area};
+}
+
+// Pictures of bodies are closed, outward surfaces of the right volume at the body's pose.
+TEST(Tessellate, ClosedOutwardSurfacesOfTheRightVolume) {
+  const int n = 32;
+  const double polygon = 0.5 * n * std::sin(2 * M_PI / n);  // area of the n-gon of radius 1
+  Body b;
+  b.reference = {0.1, 0.2, 0.3};
+  b.orientation = from_axis_angle({1, 2, 3}, 0.7);
+  const struct {
+    Shape shape;
+    double volume;
+  } cases[] = {
+      {Prism{{0.1, 0.2, 0.3}, {0.02, 0.01, 0.005}}, 8 * 0.02 * 0.01 * 0.005},
+      {Cylinder{{0.1, 0.2, 0.3}, 0.01, 0.03}, polygon * 1e-4 * 0.06},
+      {Cone{{0.1, 0.2, 0.3}, 0.01, 0.02}, polygon * 1e-4 * 0.02 / 3},
+  };
+  for (const auto& c : cases) {
+    b.shape = c.shape;
+    SurfaceTriangles s;
+    tessellate(b, s, n);
+    const auto [v, area] = enclosed(s);
+    EXPECT_NEAR(v, c.volume, 1e-12 * c.volume / 1e-6);
+    EXPECT_NEAR(norm(area), 0.0, 1e-15);
+  }
+  b.shape = Sphere{{0.1, 0.2, 0.3}, 0.01};
+  SurfaceTriangles s;
+  tessellate(b, s, 64);
+  const double sphere = 4.0 / 3.0 * M_PI * 1e-6;
+  EXPECT_NEAR(enclosed(s).first, sphere, 0.01 * sphere);  // inscribed: a little less
+  EXPECT_LT(enclosed(s).first, sphere);
 }
 
 }  // namespace

@@ -30,6 +30,7 @@ constexpr int kCylinderSides = 48;
 
 constexpr std::uint8_t kVtkVertex = 1;
 constexpr std::uint8_t kVtkLine = 3;
+constexpr std::uint8_t kVtkTriangle = 5;
 constexpr std::uint8_t kVtkPolygon = 7;
 constexpr std::uint8_t kVtkQuad = 9;
 
@@ -343,6 +344,17 @@ void write_rods_vtu(const std::string& path, const Snapshot& s) {
   }
   g.cell_data.push_back(make_array("rod", rod));
   write_grid(path, s.time, g);
+}
+
+void write_surfaces_vtu(const std::string& path, double time, const SurfaceTriangles& surfaces,
+                        const std::vector<std::int32_t>& body_of_triangle) {
+  Grid g;
+  g.points = surfaces.points;
+  for (const auto& t : surfaces.triangles)
+    g.add_cell(kVtkTriangle, {static_cast<std::int64_t>(t[0]), static_cast<std::int64_t>(t[1]),
+                              static_cast<std::int64_t>(t[2])});
+  g.cell_data.push_back(make_array("body", body_of_triangle));
+  write_grid(path, time, g);
 }
 
 void write_pvd(const std::string& path,

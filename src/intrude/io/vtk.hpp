@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "intrude/analysis/snapshot.hpp"
+#include "intrude/boundary/tessellate.hpp"
 
 namespace intrude {
 
@@ -30,6 +31,11 @@ void write_contacts_vtu(const std::string& path, const Snapshot& s);
 // x) as 48 side VTK_QUADs and two 48-gon VTK_POLYGON end caps. Cell data: rod (Int32, index
 // into s.rods).
 void write_rods_vtu(const std::string& path, const Snapshot& s);
+
+// Body surfaces (boundary/tessellate.hpp) as VTK_TRIANGLEs at `time`. Cell data: body (Int32,
+// the index into the run's list of bodies each triangle belongs to).
+void write_surfaces_vtu(const std::string& path, double time, const SurfaceTriangles& surfaces,
+                        const std::vector<std::int32_t>& body_of_triangle);
 
 // ParaView collection: one DataSet per (timestep, file name relative to the .pvd) entry,
 // part 0. Write one collection per kind of file (particles, contacts, rods).

@@ -242,6 +242,18 @@ void save_snapshot(const fs::path& dir, const World& world, const RunConfig& cfg
   write_rods_vtu((dir / (label + "_rods.vtu")).string(), s);
 }
 
+void save_bodies_surface(const fs::path& dir, const World& world, const PlacedBodies& placed,
+                         const std::string& label) {
+  fs::create_directories(dir);
+  SurfaceTriangles surfaces;
+  std::vector<std::int32_t> body_of;
+  for (std::size_t k = 0; k < placed.body.size(); ++k) {
+    tessellate(world.bodies[placed.body[k]], surfaces);
+    body_of.resize(surfaces.triangles.size(), static_cast<std::int32_t>(k));
+  }
+  write_surfaces_vtu((dir / (label + "_bodies.vtu")).string(), world.time(), surfaces, body_of);
+}
+
 void write_snapshot_series(const fs::path& dir) {
   if (!fs::exists(dir)) return;
   std::vector<std::pair<double, std::string>> labels;
@@ -249,10 +261,13 @@ void write_snapshot_series(const fs::path& dir) {
     if (e.path().extension() == ".snap")
       labels.push_back({read_snapshot(e.path().string()).time, e.path().stem().string()});
   std::sort(labels.begin(), labels.end());
-  for (const char* kind : {"particles", "contacts", "rods"}) {
+  for (const char* kind : {"particles", "contacts", "rods", "bodies"}) {
     std::vector<std::pair<double, std::string>> entries;
-    for (const auto& [t, label] : labels) entries.push_back({t, label + "_" + kind + ".vtu"});
-    write_pvd((dir / (std::string(kind) + ".pvd")).string(), entries);
+    for (const auto& [t, label] : labels)
+      if (fs::exists(dir / (label + "_" + kind + ".vtu")))
+        entries.push_back({t, label + "_" + kind + ".vtu"});
+    if (!entries.empty() || std::string(kind) != "bodies")
+      write_pvd((dir / (std::string(kind) + ".pvd")).string(), entries);
   }
 }
 

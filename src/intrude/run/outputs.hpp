@@ -75,7 +75,11 @@ std::vector<RodGeometry> rod_geometry(const World& world, const RunConfig& cfg, 
 // <label>.snap and its particles, contacts and rods .vtu files in `dir`.
 void save_snapshot(const std::filesystem::path& dir, const World& world, const RunConfig& cfg,
                    const Rods* rods, double depth, const std::string& label);
-// particles.pvd, contacts.pvd, rods.pvd over every snapshot in `dir`, ordered by time.
+// <label>_bodies.vtu: the surfaces of the bodies `placed` at their current pose.
+void save_bodies_surface(const std::filesystem::path& dir, const World& world,
+                         const PlacedBodies& placed, const std::string& label);
+// particles.pvd, contacts.pvd, rods.pvd (and bodies.pvd where there are body surfaces) over
+// every snapshot in `dir`, ordered by time.
 void write_snapshot_series(const std::filesystem::path& dir);
 
 }  // namespace intrude
