@@ -158,5 +158,37 @@ TEST(BodyConfig, BodiesArePlacedByTheirLowestPoint) {
   }
 }
 
+// A body may not start inside another (bodies never touch each other), but may touch it: the
+// paper's rods at s = 0.
+TEST(BodyConfig, BodiesMustStartApart) {
+  const std::string two = R"(
+[run]
+duration = 0.01
+[[intruders]]
+shape = "box"
+size = [0.05, 0.005, 0.005]
+position = [0.1, 0.1, 0.001]
+[[intruders]]
+shape = "box"
+size = [0.05, 0.005, 0.005]
+)";
+  for (const char* y : {"0.105", "0.102"}) {
+    const RunConfig c =
+        parse_run_config(two, "t", {std::string("intruders[1].position=[0.1, ") + y + ", 0.001]"});
+    World w = make_container(c);
+    if (std::string(y) == "0.105") {
+      EXPECT_NO_THROW(add_bodies(w, c, 0.0));
+    } else {
+      try {
+        add_bodies(w, c, 0.0);
+        ADD_FAILURE() << "overlapping bodies accepted";
+      } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("starts inside intruders[0]"), std::string::npos)
+            << e.what();
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace intrude

@@ -20,7 +20,9 @@ struct Builder {
     out.points.push_back(p);
     return static_cast<std::uint32_t>(out.points.size() - 1);
   }
-  void tri(std::uint32_t i, std::uint32_t j, std::uint32_t k) { out.triangles.push_back({i, j, k}); }
+  void tri(std::uint32_t i, std::uint32_t j, std::uint32_t k) {
+    out.triangles.push_back({i, j, k});
+  }
   void quad(std::uint32_t a, std::uint32_t b2, std::uint32_t c, std::uint32_t d) {
     tri(a, b2, c);
     tri(a, c, d);
@@ -65,9 +67,9 @@ void tessellate(const Body& b, SurfaceTriangles& out, int sides) {
   if (const auto* p = std::get_if<Prism>(&b.shape)) {
     std::uint32_t c[8];
     for (int k = 0; k < 8; ++k)
-      c[k] = bld.point(p->center + Vec3{k & 1 ? p->half.x : -p->half.x,
-                                        k & 2 ? p->half.y : -p->half.y,
-                                        k & 4 ? p->half.z : -p->half.z});
+      c[k] =
+          bld.point(p->center + Vec3{k & 1 ? p->half.x : -p->half.x, k & 2 ? p->half.y : -p->half.y,
+                                     k & 4 ? p->half.z : -p->half.z});
     bld.quad(c[0], c[4], c[6], c[2]);  // x-
     bld.quad(c[1], c[3], c[7], c[5]);  // x+
     bld.quad(c[0], c[1], c[5], c[4]);  // y-
@@ -84,7 +86,8 @@ void tessellate(const Body& b, SurfaceTriangles& out, int sides) {
     const int bands = sides / 2;
     for (int k = 0; k <= bands; ++k) {
       const double a = std::numbers::pi * (1.0 - double(k) / bands);  // from -x to +x
-      profile.push_back({s->radius * std::cos(a), k == 0 || k == bands ? 0.0 : s->radius * std::sin(a)});
+      profile.push_back(
+          {s->radius * std::cos(a), k == 0 || k == bands ? 0.0 : s->radius * std::sin(a)});
     }
     revolve(bld, s->center, profile, sides);
   }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "intrude/boundary/tessellate.hpp"
 #include "intrude/scene/measure.hpp"
 
 namespace intrude {
@@ -174,6 +175,27 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
             key, spec.position[0], spec.position[1], spec.position[2], p.id[g], p.position[g].x,
             p.position[g].y, p.position[g].z, -gap, surface_height));
     }
+    // Nor inside another body: none of the sample points of its picture (vertices, edge
+    // midpoints, triangle centroids) inside the other, nor the other way round.
+    if (!start)
+      for (std::size_t j = 0; j < placed.body.size(); ++j) {
+        const Body& other = world.bodies[placed.body[j]];
+        const auto inside = [](const Body& a, const Body& by) {
+          SurfaceTriangles s;
+          tessellate(a, s);
+          const auto in = [&](const Vec3& x) { return by.surface_at(x).distance < -1e-9; };
+          for (const auto& t : s.triangles) {
+            const Vec3 &p0 = s.points[t[0]], &p1 = s.points[t[1]], &p2 = s.points[t[2]];
+            if (in(p0) || in(0.5 * (p0 + p1)) || in((1.0 / 3.0) * (p0 + p1 + p2))) return true;
+          }
+          return false;
+        };
+        if (inside(b, other) || inside(other, b))
+          throw std::invalid_argument(fmt::format(
+              "{}.position = [{}, {}, {}]: the body starts inside intruders[{}] ('{}'); bodies "
+              "do not touch each other, so they must start apart",
+              key, spec.position[0], spec.position[1], spec.position[2], j, other.name));
+      }
     placed.body.push_back(world.bodies.size());
     placed.start_reference.push_back(b.reference);
     world.add_body(std::move(b));
