@@ -167,6 +167,17 @@ void print_bodies_results(const fs::path& out, const World& world, const BedStat
   fmt::print("results in {}\n", out.string());
 }
 
+// Places the bodies (add_bodies); a body that cannot start where the config puts it is a config
+// error (exit code 2).
+PlacedBodies place_bodies(World& world, const RunConfig& cfg, double surface) {
+  try {
+    return add_bodies(world, cfg, surface);
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    throw ConfigError(what.starts_with("config error") ? what : "config error: " + what);
+  }
+}
+
 // A run of [[intruders]]: the settled bed, the bodies over it, bodies/NAME.csv; resumed from
 // OUT/bodies.checkpoint when one of the same config exists.
 int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, bool quiet) {
@@ -190,10 +201,15 @@ int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, b
                world.time() - resume.state.start_time);
   } else {
     world = make_container(cfg);
+    {  // what can be checked before the bed: footprints, motions, bodies inside each other
+      World empty = make_container(cfg);
+      empty.setup();
+      place_bodies(empty, cfg, 0.5 * cfg.container.fill_height);
+    }
     bed.cached = settled_bed(cfg, world, bed.stats, progress, out);
+    placed = place_bodies(world, cfg, bed.stats.surface_height);  // clear of every grain
     write_text_atomically(out / "bed.csv", bed_csv(world.particles));
     if (cfg.output.snapshots) save_snapshot(snapshot_dir, world, cfg, nullptr, 0.0, "rest");
-    placed = add_bodies(world, cfg, bed.stats.surface_height);
   }
   warn_about_packing(cfg, bed.stats);
   Throttle throttle(cfg.run.checkpoint_interval);
