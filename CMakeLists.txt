@@ -22,6 +22,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(assimp REQUIRED)  # mesh files (STL, OBJ) of boundary/mesh.cpp
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
 if(INTRUDE_SANITIZE)
@@ -49,7 +50,9 @@ intrude_module(neighbor SOURCES src/intrude/neighbor/cell_grid.cpp src/intrude/n
                DEPS intrude_core)
 intrude_module(contact SOURCES src/intrude/contact/hertz_batch.cpp src/intrude/contact/batch_gather.cpp
                DEPS intrude_core)
-intrude_module(boundary SOURCES src/intrude/boundary/body.cpp DEPS intrude_core)
+intrude_module(boundary SOURCES src/intrude/boundary/body.cpp src/intrude/boundary/mesh.cpp
+               DEPS intrude_core)
+target_link_libraries(intrude_boundary PRIVATE assimp::assimp)
 intrude_module(sim SOURCES src/intrude/sim/world.cpp src/intrude/sim/block_schedule.cpp
                src/intrude/sim/integrate_stage.cpp src/intrude/sim/neighbor_stage.cpp
                src/intrude/sim/pair_stage.cpp src/intrude/sim/boundary_stage.cpp

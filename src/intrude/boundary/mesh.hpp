@@ -1,0 +1,129 @@
+// A triangle-mesh boundary surface in its own local frame: read from STL/OBJ (or built from
+// vertices and faces), checked (no degenerate triangle), with its topology (closed, consistently
+// oriented, manifold) and per-feature pseudo-normals, a uniform-grid index of the triangles, and
+// the same query as the analytic shapes: signed distance and outward normal at the closest point.
+// Sign: a closed mesh gives the signed distance (negative inside) by the angle-weighted
+// pseudo-normal of the closest feature (Baerentzen & Aanaes 2005); an open mesh (a plate) gives the
+// unsigned distance with the normal from the surface towards the point.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "intrude/boundary/triangle.hpp"
+#include "intrude/core/vec3.hpp"
+
+namespace intrude {
+
+// Defined in shapes.hpp; declared here so that shapes.hpp can hold a TriangleMesh in its variant.
+struct SurfacePoint;
+
+struct MassProperties {
+  double mass = 0.0;    // kg
+  double volume = 0.0;  // m^3
+  Vec3 center;          // centre of mass, m
+  std::array<std::array<double, 3>, 3> inertia{};  // inertia tensor about the centre, kg m^2
+};
+
+// The index's size, for tests and reports.
+struct MeshGridStats {
+  std::array<int, 3> cells{};  // cells along x, y, z
+  double cell_size = 0.0;      // m
+  std::size_t entries = 0;     // triangle entries over all cells
+  std::size_t max_per_cell = 0;
+  std::size_t nonempty_cells = 0;
+};
+
+class TriangleMesh {
+ public:
+  // Reads an STL (binary or ASCII) or OBJ file through assimp; vertices at the same position are
+  // welded so that edges match; coordinates are multiplied by `scale`. A closed mesh whose faces
+  // all point inwards (negative volume) is turned outwards. Throws std::runtime_error naming the
+  // file and the reason (missing, unreadable, not a mesh, no triangles, a degenerate triangle).
+  static TriangleMesh read(const std::string& path, double scale = 1.0);
+  // The same checks for given vertices and faces (counter-clockwise seen from outside); `name`
+  // names the mesh in error messages.
+  static TriangleMesh from_triangles(std::vector<Vec3> vertices,
+                                     std::vector<std::array<std::uint32_t, 3>> faces,
+                                     const std::string& name = "mesh");
+  // Binary STL (single precision, as the format stores it).
+  void write_stl(const std::string& path) const;
+
+  std::size_t triangle_count() const { return faces_.size(); }
+  std::size_t vertex_count() const { return vertices_.size(); }
+  const std::vector<Vec3>& vertices() const { return vertices_; }
+  const std::vector<std::array<std::uint32_t, 3>>& faces() const { return faces_; }
+  const Vec3& face_normal(std::size_t k) const { return tri_[k].n; }  // unit, outward
+  Vec3 lower() const { return lo_; }                                   // bounding box, m
+  Vec3 upper() const { return hi_; }
+  // Every edge shared by exactly two faces that traverse it in opposite directions.
+  bool closed() const { return closed_; }
+
+  // Builds the index for queries within `reach` (> 0) of the surface. Until it is called,
+  // closest() tries every triangle (exact, slow).
+  void prepare(double reach);
+  bool prepared() const { return reach_ > 0.0; }
+  double reach() const { return reach_; }
+  MeshGridStats grid_stats() const;
+
+  // Distance and outward normal at the closest point of the surface (one point for the whole
+  // mesh). Exact for every point within reach of the surface (and every point inside a closed
+  // mesh); a point farther than reach outside (or off the grid) gets distance +infinity and a
+  // zero normal: no contact.
+  SurfacePoint closest(const Vec3& x) const;
+  // The same over every triangle, without the index (tests; points inside a closed mesh that
+  // are farther than reach from its surface).
+  SurfacePoint closest_brute_force(const Vec3& x) const;
+
+  // Volume, centre of mass and inertia about it for a uniform density (closed meshes only), by
+  // the divergence theorem over signed tetrahedra (Mirtich 1996; Eberly, Polyhedral mass
+  // properties).
+  MassProperties mass_properties(double density) const;
+
+ private:
+  struct Tri {
+    Vec3 a, b, c;
+    Vec3 n;  // unit outward normal
+  };
+  struct Entry {
+    std::uint32_t tri;
+    float lower_bound;  // lower bound of the distance from any point of the cell to the triangle
+  };
+
+  void build_topology();
+  SurfacePoint surface_point(const Vec3& x, std::uint32_t t, const TrianglePoint& r) const;
+  bool build_grid(double cell);  // false when the index would be too large at this cell size
+
+  std::string name_;
+  std::vector<Vec3> vertices_;
+  std::vector<std::array<std::uint32_t, 3>> faces_;
+  std::vector<Tri> tri_;
+  std::vector<std::array<Vec3, 3>> edge_normal_;  // per face and edge k: sum of the two normals
+  std::vector<std::uint8_t> edge_flat_;           // per face: bit k, edge k between coplanar faces
+  std::vector<Vec3> vertex_normal_;               // angle-weighted pseudo-normals
+  std::vector<std::uint8_t> vertex_flat_;         // every face at the vertex coplanar, no border
+  Vec3 lo_, hi_;
+  bool closed_ = false;
+  double area_ = 0.0;
+
+  // The index: a uniform grid over the bounding box inflated by reach; per cell, every triangle
+  // that can hold the closest point of a point in the cell, nearest first.
+  double reach_ = 0.0;
+  double cell_ = 0.0;
+  Vec3 origin_;
+  std::array<int, 3> n_{};
+  std::vector<std::uint32_t> offset_;
+  std::vector<Entry> entry_;
+  std::vector<std::uint8_t> inside_;  // closed mesh: an empty cell inside the body
+};
+
+// Closed, outward test meshes centred on the origin: a box with half extents `half`, each face
+// split into divisions x divisions squares of two triangles; a cylinder with its axis along x
+// (the analytic Cylinder's convention), `facets` sides inscribed in the circle, flat end caps
+// (fans around their centres).
+TriangleMesh make_box_mesh(const Vec3& half, int divisions);
+TriangleMesh make_cylinder_mesh(double radius, double half_length, int facets);
+
+}  // namespace intrude
