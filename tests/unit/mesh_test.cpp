@@ -194,8 +194,9 @@ TEST(Mesh, MassPropertiesOfABoxTranslatedBoxPrismAndTetrahedron) {
   const double a = 2 * h.x, b = 2 * h.y, c = 2 * h.z, m = rho * a * b * c;
   EXPECT_NEAR(mp.volume, a * b * c, 1e-18);
   EXPECT_NEAR(mp.mass, m, 1e-14);
-  const double box_i[3][3] = {
-      {m * (b * b + c * c) / 12, 0, 0}, {0, m * (a * a + c * c) / 12, 0}, {0, 0, m * (a * a + b * b) / 12}};
+  const double box_i[3][3] = {{m * (b * b + c * c) / 12, 0, 0},
+                              {0, m * (a * a + c * c) / 12, 0},
+                              {0, 0, m * (a * a + b * b) / 12}};
   expect_inertia(mp, box_i, 1e-12 * box_i[1][1]);
   // Moved by (1, -2, 0.5): the centre moves with it, the inertia about it does not change.
   std::vector<Vec3> moved = box.vertices();
@@ -209,7 +210,8 @@ TEST(Mesh, MassPropertiesOfABoxTranslatedBoxPrismAndTetrahedron) {
   const int N = 24;
   const double R = 0.01, L = 0.06, t = 2 * std::acos(-1.0) / N;
   const MassProperties mc = make_cylinder_mesh(R, L / 2, N).mass_properties(rho);
-  const double area = 0.5 * N * R * R * std::sin(t), J = N * std::pow(R, 4) * std::sin(t) * (2 + std::cos(t)) / 12;
+  const double area = 0.5 * N * R * R * std::sin(t),
+               J = N * std::pow(R, 4) * std::sin(t) * (2 + std::cos(t)) / 12;
   const double mcyl = rho * area * L;
   EXPECT_NEAR(mc.mass, mcyl, 1e-12 * mcyl);
   const double cyl_i[3][3] = {{rho * L * J, 0, 0},
@@ -229,9 +231,10 @@ TEST(Mesh, MassPropertiesOfABoxTranslatedBoxPrismAndTetrahedron) {
   EXPECT_NEAR(mt.center.x, ta / 4, 1e-15);
   EXPECT_NEAR(mt.center.y, tb / 4, 1e-15);
   EXPECT_NEAR(mt.center.z, tc / 4, 1e-15);
-  const double tet_i[3][3] = {{3 * mt_m * (tb * tb + tc * tc) / 80, mt_m * ta * tb / 80, mt_m * ta * tc / 80},
-                              {mt_m * ta * tb / 80, 3 * mt_m * (ta * ta + tc * tc) / 80, mt_m * tb * tc / 80},
-                              {mt_m * ta * tc / 80, mt_m * tb * tc / 80, 3 * mt_m * (ta * ta + tb * tb) / 80}};
+  const double tet_i[3][3] = {
+      {3 * mt_m * (tb * tb + tc * tc) / 80, mt_m * ta * tb / 80, mt_m * ta * tc / 80},
+      {mt_m * ta * tb / 80, 3 * mt_m * (ta * ta + tc * tc) / 80, mt_m * tb * tc / 80},
+      {mt_m * ta * tc / 80, mt_m * tb * tc / 80, 3 * mt_m * (ta * ta + tb * tb) / 80}};
   expect_inertia(mt, tet_i, 1e-15);
 }
 

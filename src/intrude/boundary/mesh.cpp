@@ -26,14 +26,16 @@ constexpr double kFlat = 1e-12;
 // A triangle is degenerate when its area is below this times the square of the mesh's size.
 constexpr double kDegenerateArea = 1e-12;
 // The index's bounds: cells in the grid and triangle entries over all cells.
-constexpr double kMaxCells = 2097152.0;     // 2^21: 8 MiB of offsets
+constexpr double kMaxCells = 2097152.0;       // 2^21: 8 MiB of offsets
 constexpr std::size_t kMaxEntries = 1 << 25;  // 256 MiB of entries
 
 std::runtime_error mesh_error(const std::string& name, const std::string& why) {
   return std::runtime_error(name + ": " + why);
 }
 
-double angle_between(const Vec3& u, const Vec3& v) { return std::atan2(norm(cross(u, v)), dot(u, v)); }
+double angle_between(const Vec3& u, const Vec3& v) {
+  return std::atan2(norm(cross(u, v)), dot(u, v));
+}
 
 }  // namespace
 
@@ -48,7 +50,8 @@ TriangleMesh TriangleMesh::from_triangles(std::vector<Vec3> vertices,
   for (std::size_t i = 0; i < vertices.size(); ++i) {
     const Vec3& v = vertices[i];
     if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
-      throw mesh_error(name, "vertex " + std::to_string(i) + " has a coordinate that is not finite");
+      throw mesh_error(name,
+                       "vertex " + std::to_string(i) + " has a coordinate that is not finite");
   }
   for (std::size_t k = 0; k < faces.size(); ++k) {
     for (const std::uint32_t i : faces[k]) {
@@ -67,8 +70,8 @@ TriangleMesh TriangleMesh::from_triangles(std::vector<Vec3> vertices,
     if (!(area > kDegenerateArea * size2))
       throw mesh_error(name, "degenerate triangle " + std::to_string(k) + " (vertices " +
                                  std::to_string(faces[k][0]) + ", " + std::to_string(faces[k][1]) +
-                                 ", " + std::to_string(faces[k][2]) +
-                                 ") with area " + std::to_string(area) + " m^2");
+                                 ", " + std::to_string(faces[k][2]) + ") with area " +
+                                 std::to_string(area) + " m^2");
   }
   m.vertices_ = std::move(vertices);
   m.faces_ = std::move(faces);
@@ -92,7 +95,7 @@ void TriangleMesh::build_topology() {
     t.c = vertices_[faces_[k][2]];
     const Vec3 n = cross(t.b - t.a, t.c - t.a);
     const double len = norm(n);
-    t.n = (1.0 / len) * n;
+    t.n = {n.x / len, n.y / len, n.z / len};  // divided: an axis-aligned face gets exactly +-1
     area_ += 0.5 * len;
   }
   // Edges as (lower vertex, higher vertex, face, k), sorted so that a shared edge's faces meet.
@@ -130,7 +133,8 @@ void TriangleMesh::build_topology() {
         edge_flat_[g.face] |= static_cast<std::uint8_t>(1u << g.k);
       }
     } else {
-      for (std::size_t q = i; q < j; ++q) edge_normal_[edges[q].face][edges[q].k] = tri_[edges[q].face].n;
+      for (std::size_t q = i; q < j; ++q)
+        edge_normal_[edges[q].face][edges[q].k] = tri_[edges[q].face].n;
     }
     if (!manifold) {
       closed_ = false;
@@ -179,8 +183,8 @@ SurfacePoint TriangleMesh::surface_point(const Vec3& x, std::uint32_t t,
     if (closed_ || s >= 0.0) return {s, tri.n};
     return {-s, -tri.n};
   }
-  const Vec3 pn = is_edge(f) ? edge_normal_[t][feature_index(f)]
-                             : vertex_normal_[faces_[t][feature_index(f)]];
+  const Vec3 pn =
+      is_edge(f) ? edge_normal_[t][feature_index(f)] : vertex_normal_[faces_[t][feature_index(f)]];
   const Vec3 d = x - r.point;
   const double len = norm(d);
   if (len == 0.0) return {0.0, (1.0 / norm(pn)) * pn};
@@ -213,8 +217,8 @@ SurfacePoint TriangleMesh::closest(const Vec3& x) const {
       (static_cast<std::size_t>(fz) * n_[1] + static_cast<std::size_t>(fy)) * n_[0] +
       static_cast<std::size_t>(fx);
   const std::uint32_t begin = offset_[cell], end = offset_[cell + 1];
-  if (begin == end) return inside_.empty() || !inside_[cell] ? SurfacePoint{kInf, Vec3{}}
-                                                              : closest_brute_force(x);
+  if (begin == end)
+    return inside_.empty() || !inside_[cell] ? SurfacePoint{kInf, Vec3{}} : closest_brute_force(x);
   TrianglePoint best{{}, kInf, TriangleFeature::face};
   std::uint32_t bt = 0;
   for (std::uint32_t e = begin; e < end; ++e) {
@@ -303,7 +307,8 @@ bool TriangleMesh::build_grid(double cell) {
         // A lower bound of the distance from any point of the cell, rounded down to a float.
         const double lb = (d - hd) * (1.0 - 1e-9) - 1e-9 * hd;
         float lbf = static_cast<float>(lb);
-        if (static_cast<double>(lbf) > lb) lbf = std::nextafter(lbf, -std::numeric_limits<float>::infinity());
+        if (static_cast<double>(lbf) > lb)
+          lbf = std::nextafter(lbf, -std::numeric_limits<float>::infinity());
         entry_[fill[c]++] = {t, lbf};
       }
     });
@@ -366,8 +371,9 @@ MeshGridStats TriangleMesh::grid_stats() const {
 
 MassProperties TriangleMesh::mass_properties(double density) const {
   if (!closed_)
-    throw mesh_error(name_, "the mesh is not closed (an edge not shared by exactly two faces of "
-                            "opposite orientation), so it encloses no volume");
+    throw mesh_error(name_,
+                     "the mesh is not closed (an edge not shared by exactly two faces of "
+                     "opposite orientation), so it encloses no volume");
   // Signed tetrahedra (r0, a, b, c) about the bounding box's centre r0 (less cancellation):
   // volume det/6, first moment det/24 (a + b + c), second moment
   // det/120 (a a^T + b b^T + c c^T + s s^T) with s = a + b + c.
@@ -437,8 +443,8 @@ TriangleMesh TriangleMesh::read(const std::string& path, double scale) {
   const aiScene* scene =
       importer.ReadFile(path, aiProcess_JoinIdenticalVertices | aiProcess_Triangulate);
   if (scene == nullptr)
-    throw mesh_error(name, std::string("not a mesh assimp can read (STL or OBJ): ") +
-                               importer.GetErrorString());
+    throw mesh_error(
+        name, std::string("not a mesh assimp can read (STL or OBJ): ") + importer.GetErrorString());
   if (scene->mNumMeshes == 0) throw mesh_error(name, "holds no mesh");
   // Weld vertices at the same position across the file's meshes (assimp keeps vertices apart
   // that differ in normal, which STL gives per face).
@@ -458,7 +464,8 @@ TriangleMesh TriangleMesh::read(const std::string& path, double scale) {
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
       if (face.mNumIndices != 3) continue;  // points and lines bound nothing
-      faces.push_back({welded[face.mIndices[0]], welded[face.mIndices[1]], welded[face.mIndices[2]]});
+      faces.push_back(
+          {welded[face.mIndices[0]], welded[face.mIndices[1]], welded[face.mIndices[2]]});
     }
   }
   if (faces.empty()) throw mesh_error(name, "no triangles");
@@ -514,8 +521,8 @@ TriangleMesh make_cylinder_mesh(double radius, double half_length, int facets) {
   for (int side = 0; side < 2; ++side)
     for (int k = 0; k < n; ++k) {
       const double phi = two_pi * k / n;
-      vertices.push_back({side ? half_length : -half_length, radius * std::cos(phi),
-                          radius * std::sin(phi)});
+      vertices.push_back(
+          {side ? half_length : -half_length, radius * std::cos(phi), radius * std::sin(phi)});
     }
   const std::uint32_t cm = static_cast<std::uint32_t>(vertices.size());
   vertices.push_back({-half_length, 0.0, 0.0});

@@ -21,9 +21,9 @@ namespace intrude {
 struct SurfacePoint;
 
 struct MassProperties {
-  double mass = 0.0;    // kg
-  double volume = 0.0;  // m^3
-  Vec3 center;          // centre of mass, m
+  double mass = 0.0;                               // kg
+  double volume = 0.0;                             // m^3
+  Vec3 center;                                     // centre of mass, m
   std::array<std::array<double, 3>, 3> inertia{};  // inertia tensor about the centre, kg m^2
 };
 
@@ -56,7 +56,7 @@ class TriangleMesh {
   const std::vector<Vec3>& vertices() const { return vertices_; }
   const std::vector<std::array<std::uint32_t, 3>>& faces() const { return faces_; }
   const Vec3& face_normal(std::size_t k) const { return tri_[k].n; }  // unit, outward
-  Vec3 lower() const { return lo_; }                                   // bounding box, m
+  Vec3 lower() const { return lo_; }                                  // bounding box, m
   Vec3 upper() const { return hi_; }
   // Every edge shared by exactly two faces that traverse it in opposite directions.
   bool closed() const { return closed_; }

@@ -25,9 +25,9 @@ inline int feature_index(TriangleFeature f) {
 }
 
 struct TrianglePoint {
-  Vec3 point;              // closest point on the triangle
-  double distance2;        // squared distance from the query point to `point`
-  TriangleFeature feature; // the region the closest point lies in
+  Vec3 point;               // closest point on the triangle
+  double distance2;         // squared distance from the query point to `point`
+  TriangleFeature feature;  // the region the closest point lies in
 };
 
 // Closest point to p on the segment a-b, as a triangle feature (an end when clamped).
