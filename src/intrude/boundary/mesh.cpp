@@ -95,6 +95,10 @@ void TriangleMesh::build_topology() {
     t.c = vertices_[faces_[k][2]];
     const Vec3 n = cross(t.b - t.a, t.c - t.a);
     const double len = norm(n);
+    t.lo = {std::min({t.a.x, t.b.x, t.c.x}), std::min({t.a.y, t.b.y, t.c.y}),
+            std::min({t.a.z, t.b.z, t.c.z})};
+    t.hi = {std::max({t.a.x, t.b.x, t.c.x}), std::max({t.a.y, t.b.y, t.c.y}),
+            std::max({t.a.z, t.b.z, t.c.z})};
     t.n = {n.x / len, n.y / len, n.z / len};  // divided: an axis-aligned face gets exactly +-1
     area_ += 0.5 * len;
   }
@@ -219,17 +223,30 @@ SurfacePoint TriangleMesh::closest(const Vec3& x) const {
   const std::uint32_t begin = offset_[cell], end = offset_[cell + 1];
   if (begin == end)
     return inside_.empty() || !inside_[cell] ? SurfacePoint{kInf, Vec3{}} : closest_brute_force(x);
+  // |x - centre|, rounded up: the distance from x to a triangle is at least its distance from
+  // the centre less this.
+  const Vec3 centre = origin_ + Vec3{(std::floor(fx) + 0.5) * cell_, (std::floor(fy) + 0.5) * cell_,
+                                     (std::floor(fz) + 0.5) * cell_};
+  const double rx = norm(x - centre) * (1.0 + 1e-12) + 1e-12 * cell_;
   TrianglePoint best{{}, kInf, TriangleFeature::face};
+  double best_d = kInf;
   std::uint32_t bt = 0;
   for (std::uint32_t e = begin; e < end; ++e) {
-    const double lb = entry_[e].lower_bound;
-    if (lb > 0.0 && lb * lb > best.distance2) break;  // nearest first: none of the rest is closer
-    const Tri& t = tri_[entry_[e].tri];
+    // Nearest the centre first: once a triangle's lower bound passes the best, so do the rest.
+    if (static_cast<double>(entry_[e].centre_distance) - rx > best_d) break;
+    const std::uint32_t k = entry_[e].tri;
+    const Tri& t = tri_[k];
+    // Farther than the best from the triangle's box: not closer (and cheaper to tell).
+    const double bx = std::max({t.lo.x - x.x, 0.0, x.x - t.hi.x});
+    const double by = std::max({t.lo.y - x.y, 0.0, x.y - t.hi.y});
+    const double bz = std::max({t.lo.z - x.z, 0.0, x.z - t.hi.z});
+    if (bx * bx + by * by + bz * bz > best.distance2) continue;
     const TrianglePoint r = closest_on_triangle(x, t.a, t.b, t.c);
     // Ties to the lower triangle index: the same choice as trying the triangles in order.
-    if (r.distance2 < best.distance2 || (r.distance2 == best.distance2 && entry_[e].tri < bt)) {
+    if (r.distance2 < best.distance2 || (r.distance2 == best.distance2 && k < bt)) {
       best = r;
-      bt = entry_[e].tri;
+      best_d = std::sqrt(r.distance2) * (1.0 + 1e-12);
+      bt = k;
     }
   }
   return surface_point(x, bt, best);
@@ -304,19 +321,16 @@ bool TriangleMesh::build_grid(double cell) {
   for (std::uint32_t t = 0; t < tri_.size(); ++t)
     for_cells(t, reach + 3.0 * hd, [&](std::size_t c, double d) {
       if (dc[c] < kInf && d <= bound(c)) {
-        // A lower bound of the distance from any point of the cell, rounded down to a float.
-        const double lb = (d - hd) * (1.0 - 1e-9) - 1e-9 * hd;
-        float lbf = static_cast<float>(lb);
-        if (static_cast<double>(lbf) > lb)
-          lbf = std::nextafter(lbf, -std::numeric_limits<float>::infinity());
-        entry_[fill[c]++] = {t, lbf};
+        float df = static_cast<float>(d);
+        if (static_cast<double>(df) > d) df = std::nextafter(df, 0.0f);
+        entry_[fill[c]++] = {t, df};
       }
     });
   for (std::size_t c = 0; c < cells; ++c)
     std::sort(entry_.begin() + offset_[c], entry_.begin() + offset_[c + 1],
               [](const Entry& p, const Entry& q) {
-                return p.lower_bound < q.lower_bound ||
-                       (p.lower_bound == q.lower_bound && p.tri < q.tri);
+                return p.centre_distance < q.centre_distance ||
+                       (p.centre_distance == q.centre_distance && p.tri < q.tri);
               });
   // A closed mesh: the empty cells not joined to the grid's border through empty cells are
   // inside the body (the non-empty cells, within reach + hd of the surface, wall them in).

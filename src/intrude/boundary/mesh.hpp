@@ -85,11 +85,12 @@ class TriangleMesh {
  private:
   struct Tri {
     Vec3 a, b, c;
-    Vec3 n;  // unit outward normal
+    Vec3 n;       // unit outward normal
+    Vec3 lo, hi;  // bounding box
   };
   struct Entry {
     std::uint32_t tri;
-    float lower_bound;  // lower bound of the distance from any point of the cell to the triangle
+    float centre_distance;  // distance from the cell's centre to the triangle, rounded down
   };
 
   void build_topology();
