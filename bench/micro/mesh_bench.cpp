@@ -1,8 +1,9 @@
-// closest() of a 10^4-triangle mesh rod (a box with each face split 29 x 29 x 2: 10092
-// triangles) against the analytic Prism it stands for, for points within a grain's reach of the
+// closest() of a 10^4- and a 10^5-triangle mesh rod (a box with each face split n x n x 2)
+// against the analytic Prism it stands for, for points within a grain's reach of the
 // surface (outside, as grains are). Items are queries; the counters give the index's size.
 #include <benchmark/benchmark.h>
 
+#include <map>
 #include <random>
 #include <vector>
 
@@ -42,12 +43,16 @@ void BM_PrismClosest(benchmark::State& state) {
 }
 BENCHMARK(BM_PrismClosest);
 
+// state.range(0): divisions of each face (29: 10092 triangles; 91: 99372).
 void BM_MeshClosest(benchmark::State& state) {
-  static const TriangleMesh mesh = [] {
-    TriangleMesh m = make_box_mesh(kHalf, 29);
+  static std::map<std::int64_t, TriangleMesh> meshes;
+  auto it = meshes.find(state.range(0));
+  if (it == meshes.end()) {
+    TriangleMesh m = make_box_mesh(kHalf, static_cast<int>(state.range(0)));
     m.prepare(kReach);
-    return m;
-  }();
+    it = meshes.emplace(state.range(0), std::move(m)).first;
+  }
+  const TriangleMesh& mesh = it->second;
   const std::vector<Vec3>& pts = near_points();
   for (auto _ : state)
     for (const Vec3& x : pts) benchmark::DoNotOptimize(mesh.closest(x));
@@ -55,11 +60,12 @@ void BM_MeshClosest(benchmark::State& state) {
   const MeshGridStats s = mesh.grid_stats();
   state.counters["triangles"] = static_cast<double>(mesh.triangle_count());
   state.counters["cells"] = static_cast<double>(s.cells[0]) * s.cells[1] * s.cells[2];
+  state.counters["entries"] = static_cast<double>(s.entries);
   state.counters["per_cell"] = static_cast<double>(s.entries) /
                                static_cast<double>(std::max<std::size_t>(1, s.nonempty_cells));
   state.counters["max_per_cell"] = static_cast<double>(s.max_per_cell);
 }
-BENCHMARK(BM_MeshClosest);
+BENCHMARK(BM_MeshClosest)->Arg(29)->Arg(91);
 
 }  // namespace
 }  // namespace intrude
