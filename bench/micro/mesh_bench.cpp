@@ -60,10 +60,8 @@ void BM_MeshClosest(benchmark::State& state) {
   const MeshGridStats s = mesh.grid_stats();
   state.counters["triangles"] = static_cast<double>(mesh.triangle_count());
   state.counters["cells"] = static_cast<double>(s.cells[0]) * s.cells[1] * s.cells[2];
-  state.counters["entries"] = static_cast<double>(s.entries);
-  state.counters["per_cell"] = static_cast<double>(s.entries) /
-                               static_cast<double>(std::max<std::size_t>(1, s.nonempty_cells));
-  state.counters["max_per_cell"] = static_cast<double>(s.max_per_cell);
+  state.counters["seeded_cells"] = static_cast<double>(s.seeded_cells);
+  state.counters["tree_nodes"] = static_cast<double>(s.tree_nodes);
 }
 BENCHMARK(BM_MeshClosest)->Arg(29)->Arg(91);
 

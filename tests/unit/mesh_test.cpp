@@ -142,7 +142,8 @@ TEST(Mesh, IndexAgreesWithEveryTriangle) {
     const double reach = 0.003;
     mesh.prepare(reach);
     const MeshGridStats st = mesh.grid_stats();
-    EXPECT_GT(st.entries, 0u);
+    EXPECT_GT(st.seeded_cells, 0u);
+    EXPECT_GT(st.tree_nodes, 0u);
     const Vec3 lo = mesh.lower(), hi = mesh.upper();
     int within = 0;
     for (int rep = 0; rep < 20000; ++rep) {

@@ -25,9 +25,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kFlat = 1e-12;
 // A triangle is degenerate when its area is below this times the square of the mesh's size.
 constexpr double kDegenerateArea = 1e-12;
-// The index's bounds: cells in the grid and triangle entries over all cells.
-constexpr double kMaxCells = 2097152.0;       // 2^21: 8 MiB of offsets
-constexpr std::size_t kMaxEntries = 1 << 25;  // 256 MiB of entries
+// The grid's bound on its cells.
+constexpr double kMaxCells = 524288.0;  // 2^19: 2 MiB of seeds
 
 std::runtime_error mesh_error(const std::string& name, const std::string& why) {
   return std::runtime_error(name + ": " + why);
@@ -167,10 +166,10 @@ void TriangleMesh::build_topology() {
     }
   for (std::size_t v = 0; v < vertices_.size(); ++v)
     if (border[v]) vertex_flat_[v] = 0;
-  // An index built for other faces is stale.
+  build_tree();
+  // A grid built for other faces is stale.
   reach_ = 0.0;
-  offset_.clear();
-  entry_.clear();
+  seed_.clear();
   inside_.clear();
 }
 
@@ -210,8 +209,133 @@ SurfacePoint TriangleMesh::closest_brute_force(const Vec3& x) const {
   return surface_point(x, bt, best);
 }
 
+namespace {
+// Squared distance from x to the box [lo, hi] (0 inside).
+inline double box_distance2(const Vec3& x, const Vec3& lo, const Vec3& hi) {
+  const double bx = std::max({lo.x - x.x, 0.0, x.x - hi.x});
+  const double by = std::max({lo.y - x.y, 0.0, x.y - hi.y});
+  const double bz = std::max({lo.z - x.z, 0.0, x.z - hi.z});
+  return bx * bx + by * by + bz * bz;
+}
+// A box farther than this from x (squared) holds no triangle at least as close as best2: the
+// margin covers the rounding of both distances, so that ties are never pruned.
+inline double prune_above(double best2) { return best2 * (1.0 + 1e-12) + 1e-300; }
+}  // namespace
+
+void TriangleMesh::build_tree() {
+  // Median split of the triangles' centroids along the box's longest axis, leaves of at most
+  // four triangles: a balanced tree (depth about log2(n / 4)).
+  order_.resize(tri_.size());
+  for (std::uint32_t t = 0; t < tri_.size(); ++t) order_[t] = t;
+  node_.clear();
+  node_.reserve(2 * tri_.size() / 2 + 2);
+  struct Task {
+    std::uint32_t node, first, count;
+  };
+  std::vector<Task> tasks;
+  node_.push_back({});
+  tasks.push_back({0, 0, static_cast<std::uint32_t>(tri_.size())});
+  auto centroid = [&](std::uint32_t t, int a) {
+    return tri_[t].a[a] + tri_[t].b[a] + tri_[t].c[a];
+  };
+  while (!tasks.empty()) {
+    const Task task = tasks.back();
+    tasks.pop_back();
+    Vec3 lo{kInf, kInf, kInf}, hi{-kInf, -kInf, -kInf};
+    for (std::uint32_t q = task.first; q < task.first + task.count; ++q) {
+      const Tri& t = tri_[order_[q]];
+      lo = {std::min(lo.x, t.lo.x), std::min(lo.y, t.lo.y), std::min(lo.z, t.lo.z)};
+      hi = {std::max(hi.x, t.hi.x), std::max(hi.y, t.hi.y), std::max(hi.z, t.hi.z)};
+    }
+    Node& nd = node_[task.node];
+    nd.lo = lo;
+    nd.hi = hi;
+    if (task.count <= 4) {
+      nd.first = task.first;
+      nd.count = task.count;
+      continue;
+    }
+    const Vec3 ext = hi - lo;
+    const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+    const std::uint32_t half = task.count / 2;
+    auto begin = order_.begin() + task.first;
+    std::nth_element(begin, begin + half, begin + task.count,
+                     [&](std::uint32_t p, std::uint32_t q) {
+                       const double cp = centroid(p, axis), cq = centroid(q, axis);
+                       return cp < cq || (cp == cq && p < q);
+                     });
+    const std::uint32_t left = static_cast<std::uint32_t>(node_.size());
+    node_[task.node].first = left;  // children at left and left + 1
+    node_[task.node].count = 0;
+    node_.push_back({});
+    node_.push_back({});
+    tasks.push_back({left, task.first, half});
+    tasks.push_back({left + 1, task.first + half, task.count - half});
+  }
+}
+
+std::uint32_t TriangleMesh::nearest(const Vec3& x, std::uint32_t seed, double bound2,
+                                    TrianglePoint& best) const {
+  best = {{}, kInf, TriangleFeature::face};
+  std::uint32_t bt = kNone;
+  double limit = bound2;
+  if (seed != kNone) {
+    best = closest_on_triangle(x, tri_[seed].a, tri_[seed].b, tri_[seed].c);
+    bt = seed;
+    limit = std::min(limit, prune_above(best.distance2));
+  }
+  // Depth first, nearer child first; a node is skipped when its box is farther than the best.
+  struct Item {
+    std::uint32_t node;
+    double d2;
+  };
+  Item stack[128];
+  int top = 0;
+  const double d0 = box_distance2(x, node_[0].lo, node_[0].hi);
+  if (d0 <= limit) stack[top++] = {0, d0};
+  while (top > 0) {
+    const Item it = stack[--top];
+    if (it.d2 > limit) continue;
+    const Node& nd = node_[it.node];
+    if (nd.count > 0) {
+      for (std::uint32_t q = nd.first; q < nd.first + nd.count; ++q) {
+        const std::uint32_t k = order_[q];
+        const Tri& t = tri_[k];
+        if (box_distance2(x, t.lo, t.hi) > limit) continue;
+        const TrianglePoint r = closest_on_triangle(x, t.a, t.b, t.c);
+        // Ties to the lower triangle index: the same choice as trying the triangles in order.
+        if (r.distance2 < best.distance2 || (r.distance2 == best.distance2 && k < bt)) {
+          if (r.distance2 > bound2) continue;
+          best = r;
+          bt = k;
+          limit = std::min(limit, prune_above(best.distance2));
+        }
+      }
+      continue;
+    }
+    const std::uint32_t l = nd.first, r = nd.first + 1;
+    const double dl = box_distance2(x, node_[l].lo, node_[l].hi);
+    const double dr = box_distance2(x, node_[r].lo, node_[r].hi);
+    // Push the farther first so that the nearer is searched first.
+    if (dl <= dr) {
+      if (dr <= limit) stack[top++] = {r, dr};
+      if (dl <= limit) stack[top++] = {l, dl};
+    } else {
+      if (dl <= limit) stack[top++] = {l, dl};
+      if (dr <= limit) stack[top++] = {r, dr};
+    }
+  }
+  return bt;
+}
+
+SurfacePoint TriangleMesh::closest_tree(const Vec3& x, std::uint32_t seed) const {
+  TrianglePoint best;
+  const std::uint32_t t = nearest(x, seed, kInf, best);
+  return surface_point(x, t, best);
+}
+
 SurfacePoint TriangleMesh::closest(const Vec3& x) const {
-  if (!prepared()) return closest_brute_force(x);
+  if (!prepared()) return closest_tree(x, kNone);
   const double inv = 1.0 / cell_;
   const double fx = (x.x - origin_.x) * inv, fy = (x.y - origin_.y) * inv,
                fz = (x.z - origin_.z) * inv;
@@ -220,127 +344,49 @@ SurfacePoint TriangleMesh::closest(const Vec3& x) const {
   const std::size_t cell =
       (static_cast<std::size_t>(fz) * n_[1] + static_cast<std::size_t>(fy)) * n_[0] +
       static_cast<std::size_t>(fx);
-  const std::uint32_t begin = offset_[cell], end = offset_[cell + 1];
-  if (begin == end)
-    return inside_.empty() || !inside_[cell] ? SurfacePoint{kInf, Vec3{}} : closest_brute_force(x);
-  // |x - centre|, rounded up: the distance from x to a triangle is at least its distance from
-  // the centre less this.
-  const Vec3 centre = origin_ + Vec3{(std::floor(fx) + 0.5) * cell_, (std::floor(fy) + 0.5) * cell_,
-                                     (std::floor(fz) + 0.5) * cell_};
-  const double rx = norm(x - centre) * (1.0 + 1e-12) + 1e-12 * cell_;
-  TrianglePoint best{{}, kInf, TriangleFeature::face};
-  double best_d = kInf;
-  std::uint32_t bt = 0;
-  for (std::uint32_t e = begin; e < end; ++e) {
-    // Nearest the centre first: once a triangle's lower bound passes the best, so do the rest.
-    if (static_cast<double>(entry_[e].centre_distance) - rx > best_d) break;
-    const std::uint32_t k = entry_[e].tri;
-    const Tri& t = tri_[k];
-    // Farther than the best from the triangle's box: not closer (and cheaper to tell).
-    const double bx = std::max({t.lo.x - x.x, 0.0, x.x - t.hi.x});
-    const double by = std::max({t.lo.y - x.y, 0.0, x.y - t.hi.y});
-    const double bz = std::max({t.lo.z - x.z, 0.0, x.z - t.hi.z});
-    if (bx * bx + by * by + bz * bz > best.distance2) continue;
-    const TrianglePoint r = closest_on_triangle(x, t.a, t.b, t.c);
-    // Ties to the lower triangle index: the same choice as trying the triangles in order.
-    if (r.distance2 < best.distance2 || (r.distance2 == best.distance2 && k < bt)) {
-      best = r;
-      best_d = std::sqrt(r.distance2) * (1.0 + 1e-12);
-      bt = k;
-    }
-  }
-  return surface_point(x, bt, best);
+  const std::uint32_t seed = seed_[cell];
+  if (seed == kNone && (inside_.empty() || !inside_[cell])) return {kInf, Vec3{}};
+  return closest_tree(x, seed);
 }
 
 void TriangleMesh::prepare(double reach) {
   if (!(reach > 0.0) || !std::isfinite(reach))
     throw mesh_error(name_, "the index needs a reach > 0, not " + std::to_string(reach));
   reach_ = reach;
-  // Cells about a triangle's size, coarser when the grid would have too many cells, and coarser
-  // again while the entries would not fit.
-  const Vec3 ext = hi_ - lo_ + Vec3{2 * reach, 2 * reach, 2 * reach};
-  double cell = std::max(std::sqrt(2.0 * area_ / static_cast<double>(tri_.size())),
-                         std::cbrt(ext.x * ext.y * ext.z / kMaxCells));
-  while (!build_grid(cell)) cell *= 1.5;
-}
-
-bool TriangleMesh::build_grid(double cell) {
-  const double reach = reach_;
   origin_ = lo_ - Vec3{reach, reach, reach};
   const Vec3 ext = hi_ - lo_ + Vec3{2 * reach, 2 * reach, 2 * reach};
-  for (int a = 0; a < 3; ++a) n_[a] = std::max(1, static_cast<int>(std::ceil(ext[a] / cell)));
-  if (static_cast<double>(n_[0]) * n_[1] * n_[2] > kMaxCells) return false;
+  // Cells about a triangle's size, coarser when the grid would have too many cells.
+  double cell = std::max(std::sqrt(2.0 * area_ / static_cast<double>(tri_.size())),
+                         std::cbrt(ext.x * ext.y * ext.z / kMaxCells));
+  for (;; cell *= 1.01) {
+    for (int a = 0; a < 3; ++a) n_[a] = std::max(1, static_cast<int>(std::ceil(ext[a] / cell)));
+    if (static_cast<double>(n_[0]) * n_[1] * n_[2] <= kMaxCells) break;
+  }
   cell_ = cell;
   const std::size_t cells = static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
   const double hd = 0.5 * std::sqrt(3.0) * cell;  // half the cell's diagonal
-  auto centre = [&](int i, int j, int k) {
-    return origin_ + Vec3{(i + 0.5) * cell, (j + 0.5) * cell, (k + 0.5) * cell};
-  };
-  // Calls f(cell index, centre, distance from the centre to triangle t) for every cell whose
-  // centre lies in t's bounding box inflated by `margin`.
-  auto for_cells = [&](std::uint32_t t, double margin, auto&& f) {
-    const Tri& tr = tri_[t];
-    std::array<int, 3> i0{}, i1{};
-    for (int a = 0; a < 3; ++a) {
-      const double lo = std::min({tr.a[a], tr.b[a], tr.c[a]}) - margin - origin_[a];
-      const double hi = std::max({tr.a[a], tr.b[a], tr.c[a]}) + margin - origin_[a];
-      i0[a] = std::max(0, static_cast<int>(std::floor(lo / cell - 0.5)));
-      i1[a] = std::min(n_[a] - 1, static_cast<int>(std::ceil(hi / cell - 0.5)));
-    }
-    for (int k = i0[2]; k <= i1[2]; ++k)
-      for (int j = i0[1]; j <= i1[1]; ++j)
-        for (int i = i0[0]; i <= i1[0]; ++i) {
-          const Vec3 c = centre(i, j, k);
-          const double d = std::sqrt(closest_on_triangle(c, tr.a, tr.b, tr.c).distance2);
-          f((static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i, d);
-        }
-  };
-  // Pass 1: the distance from each cell's centre to the surface, where it is within reach + hd.
-  std::vector<double> dc(cells, kInf);
-  for (std::uint32_t t = 0; t < tri_.size(); ++t)
-    for_cells(t, reach + hd, [&](std::size_t c, double d) {
-      if (d <= reach + hd) dc[c] = std::min(dc[c], d);
-    });
-  // Pass 2: a triangle can hold the closest point of a point x of the cell only if its
-  // distance from the centre is at most dc + 2 hd (|x - centre| <= hd both ways).
-  auto bound = [&](std::size_t c) { return (dc[c] + 2.0 * hd) * (1.0 + 1e-9); };
-  std::vector<std::uint32_t> count(cells + 1, 0);
-  std::size_t total = 0;
-  for (std::uint32_t t = 0; t < tri_.size(); ++t)
-    for_cells(t, reach + 3.0 * hd, [&](std::size_t c, double d) {
-      if (dc[c] < kInf && d <= bound(c)) {
-        ++count[c];
-        ++total;
+  // Each cell's seed: the triangle nearest its centre when that is within reach + hd (then
+  // some point of the cell may be within reach), else none: every point of the cell is farther
+  // than reach from the surface.
+  seed_.assign(cells, kNone);
+  const double bound2 = (reach + hd) * (reach + hd);
+  for (int k = 0; k < n_[2]; ++k)
+    for (int j = 0; j < n_[1]; ++j)
+      for (int i = 0; i < n_[0]; ++i) {
+        const Vec3 c = origin_ + Vec3{(i + 0.5) * cell, (j + 0.5) * cell, (k + 0.5) * cell};
+        TrianglePoint best;
+        seed_[(static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i] =
+            nearest(c, kNone, bound2, best);
       }
-    });
-  if (total > kMaxEntries) return false;
-  offset_.assign(cells + 1, 0);
-  for (std::size_t c = 0; c < cells; ++c) offset_[c + 1] = offset_[c] + count[c];
-  entry_.assign(total, {});
-  std::vector<std::uint32_t> fill(offset_.begin(), offset_.end() - 1);
-  for (std::uint32_t t = 0; t < tri_.size(); ++t)
-    for_cells(t, reach + 3.0 * hd, [&](std::size_t c, double d) {
-      if (dc[c] < kInf && d <= bound(c)) {
-        float df = static_cast<float>(d);
-        if (static_cast<double>(df) > d) df = std::nextafter(df, 0.0f);
-        entry_[fill[c]++] = {t, df};
-      }
-    });
-  for (std::size_t c = 0; c < cells; ++c)
-    std::sort(entry_.begin() + offset_[c], entry_.begin() + offset_[c + 1],
-              [](const Entry& p, const Entry& q) {
-                return p.centre_distance < q.centre_distance ||
-                       (p.centre_distance == q.centre_distance && p.tri < q.tri);
-              });
   // A closed mesh: the empty cells not joined to the grid's border through empty cells are
-  // inside the body (the non-empty cells, within reach + hd of the surface, wall them in).
+  // inside the body (the cells with a seed, within reach + hd of the surface, wall them in).
   inside_.clear();
   if (closed_) {
     inside_.assign(cells, 1);
     std::vector<std::size_t> stack;
     auto visit = [&](int i, int j, int k) {
       const std::size_t c = (static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i;
-      if (inside_[c] && offset_[c] == offset_[c + 1]) {
+      if (inside_[c] && seed_[c] == kNone) {
         inside_[c] = 0;
         stack.push_back(c);
       }
@@ -364,22 +410,18 @@ bool TriangleMesh::build_grid(double cell) {
       if (k + 1 < n_[2]) visit(i, j, k + 1);
     }
     for (std::size_t c = 0; c < cells; ++c)
-      if (offset_[c] != offset_[c + 1]) inside_[c] = 0;
+      if (seed_[c] != kNone) inside_[c] = 0;
   }
-  return true;
 }
 
 MeshGridStats TriangleMesh::grid_stats() const {
   MeshGridStats s;
+  s.tree_nodes = node_.size();
   if (!prepared()) return s;
   s.cells = n_;
   s.cell_size = cell_;
-  s.entries = entry_.size();
-  for (std::size_t c = 0; c + 1 < offset_.size(); ++c) {
-    const std::size_t k = offset_[c + 1] - offset_[c];
-    s.max_per_cell = std::max(s.max_per_cell, k);
-    if (k > 0) ++s.nonempty_cells;
-  }
+  for (const std::uint32_t seed : seed_) s.seeded_cells += seed != kNone;
+  for (const std::uint8_t in : inside_) s.inside_cells += in;
   return s;
 }
 

@@ -29,11 +29,11 @@ struct MassProperties {
 
 // The index's size, for tests and reports.
 struct MeshGridStats {
-  std::array<int, 3> cells{};  // cells along x, y, z
-  double cell_size = 0.0;      // m
-  std::size_t entries = 0;     // triangle entries over all cells
-  std::size_t max_per_cell = 0;
-  std::size_t nonempty_cells = 0;
+  std::array<int, 3> cells{};    // cells along x, y, z
+  double cell_size = 0.0;        // m
+  std::size_t seeded_cells = 0;  // cells within reach + half a diagonal of the surface
+  std::size_t inside_cells = 0;  // empty cells inside a closed mesh
+  std::size_t tree_nodes = 0;    // nodes of the bounding-volume tree
 };
 
 class TriangleMesh {
@@ -61,20 +61,20 @@ class TriangleMesh {
   // Every edge shared by exactly two faces that traverse it in opposite directions.
   bool closed() const { return closed_; }
 
-  // Builds the index for queries within `reach` (> 0) of the surface. Until it is called,
-  // closest() tries every triangle (exact, slow).
+  // Builds the grid for queries within `reach` (> 0) of the surface. Until it is called,
+  // closest() searches the tree alone (exact everywhere, no cutoff).
   void prepare(double reach);
   bool prepared() const { return reach_ > 0.0; }
   double reach() const { return reach_; }
   MeshGridStats grid_stats() const;
 
   // Distance and outward normal at the closest point of the surface (one point for the whole
-  // mesh). Exact for every point within reach of the surface (and every point inside a closed
-  // mesh); a point farther than reach outside (or off the grid) gets distance +infinity and a
-  // zero normal: no contact.
+  // mesh): the grid cell's seed triangle bounds a search of the tree. Exact (the same as
+  // closest_brute_force, bit for bit) for every point within reach of the surface and every
+  // point inside a closed mesh; a point in a cell farther than reach (outside), or off the
+  // grid, gets distance +infinity and a zero normal: no contact.
   SurfacePoint closest(const Vec3& x) const;
-  // The same over every triangle, without the index (tests; points inside a closed mesh that
-  // are farther than reach from its surface).
+  // The same over every triangle in order, without grid or tree (the tests' reference).
   SurfacePoint closest_brute_force(const Vec3& x) const;
 
   // Volume, centre of mass and inertia about it for a uniform density (closed meshes only), by
@@ -83,19 +83,26 @@ class TriangleMesh {
   MassProperties mass_properties(double density) const;
 
  private:
+  static constexpr std::uint32_t kNone = 0xffffffffu;
   struct Tri {
     Vec3 a, b, c;
     Vec3 n;       // unit outward normal
     Vec3 lo, hi;  // bounding box
   };
-  struct Entry {
-    std::uint32_t tri;
-    float centre_distance;  // distance from the cell's centre to the triangle, rounded down
+  struct Node {
+    Vec3 lo, hi;              // bounding box of the node's triangles
+    std::uint32_t first = 0;  // leaf: first index into order_; inner: the left child
+    std::uint32_t count = 0;  // leaf: number of triangles; inner: 0 (children first, first + 1)
   };
 
   void build_topology();
+  void build_tree();
+  // The triangle nearest x within sqrt(bound2) (kNone if none), starting from `seed`'s
+  // distance; its closest point in `best`. Ties go to the lower triangle index.
+  std::uint32_t nearest(const Vec3& x, std::uint32_t seed, double bound2,
+                        TrianglePoint& best) const;
+  SurfacePoint closest_tree(const Vec3& x, std::uint32_t seed) const;
   SurfacePoint surface_point(const Vec3& x, std::uint32_t t, const TrianglePoint& r) const;
-  bool build_grid(double cell);  // false when the index would be too large at this cell size
 
   std::string name_;
   std::vector<Vec3> vertices_;
@@ -109,15 +116,18 @@ class TriangleMesh {
   bool closed_ = false;
   double area_ = 0.0;
 
-  // The index: a uniform grid over the bounding box inflated by reach; per cell, every triangle
-  // that can hold the closest point of a point in the cell, nearest first.
+  // Bounding-volume tree over the triangles (median splits, leaves of at most four).
+  std::vector<Node> node_;
+  std::vector<std::uint32_t> order_;  // triangle indices in leaf order
+
+  // The grid over the bounding box inflated by reach: per cell the triangle nearest its centre
+  // (the search's first bound), or none when no point of the cell is within reach.
   double reach_ = 0.0;
   double cell_ = 0.0;
   Vec3 origin_;
   std::array<int, 3> n_{};
-  std::vector<std::uint32_t> offset_;
-  std::vector<Entry> entry_;
-  std::vector<std::uint8_t> inside_;  // closed mesh: an empty cell inside the body
+  std::vector<std::uint32_t> seed_;
+  std::vector<std::uint8_t> inside_;  // closed mesh: a cell without seed inside the body
 };
 
 // Closed, outward test meshes centred on the origin: a box with half extents `half`, each face
