@@ -228,7 +228,7 @@ void TriangleMesh::build_tree() {
   order_.resize(tri_.size());
   for (std::uint32_t t = 0; t < tri_.size(); ++t) order_[t] = t;
   node_.clear();
-  node_.reserve(2 * tri_.size() / 2 + 2);
+  node_.reserve(tri_.size() + 1);  // leaves hold two to four triangles: under one node each
   struct Task {
     std::uint32_t node, first, count;
   };
