@@ -222,9 +222,14 @@ MassProperties mass_properties(const Shape& shape, double density) {
           m.center_offset = {0.25 * h, 0.0, 0.0};
           const double across = m.mass * (3.0 / 20.0 * r2 + 3.0 / 80.0 * h * h);
           diagonal(0.3 * m.mass * r2, across, across);
+        } else if constexpr (std::is_same_v<T, MeshShape>) {
+          // The closed surface's volume integrals (throws for an open mesh).
+          const MeshMassProperties mp = s.mesh->mass_properties(density);
+          m.mass = mp.mass;
+          m.center_offset = mp.center;
+          m.inertia = mp.inertia;
         } else {
-          // A new kind of shape needs its branch here (a triangle mesh: its closed surface's
-          // volume integrals, from the mesh module).
+          // A new kind of shape needs its branch here.
           static_assert(sizeof(T) == 0, "mass_properties: a shape without mass properties");
         }
       },

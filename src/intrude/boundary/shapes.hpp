@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <type_traits>
 #include <variant>
 
+#include "intrude/boundary/mesh.hpp"
 #include "intrude/core/vec3.hpp"
 
 namespace intrude {
@@ -123,7 +125,22 @@ struct Cone {
   }
 };
 
-using Shape = std::variant<Plane, Prism, Cylinder, Sphere, Cone>;
+// A triangle mesh (mesh.hpp) with its own frame's origin at `center` in the stored placement.
+// Copies of a body share the mesh.
+struct MeshShape {
+  Vec3 center;
+  std::shared_ptr<TriangleMesh> mesh;
+  SurfacePoint closest(const Vec3& x) const { return mesh->closest(x - center); }
+};
+
+using Shape = std::variant<Plane, Prism, Cylinder, Sphere, Cone, MeshShape>;
+
+// Builds what a shape needs to answer queries up to `reach` from its surface (a mesh's index);
+// nothing for the analytic shapes.
+inline void prepare_shape(Shape& s, double reach) {
+  if (auto* m = std::get_if<MeshShape>(&s))
+    if (!m->mesh->prepared() || m->mesh->reach() < reach) m->mesh->prepare(reach);
+}
 
 inline SurfacePoint closest_point(const Shape& s, const Vec3& x) {
   return std::visit([&](const auto& shape) { return shape.closest(x); }, s);
@@ -143,6 +160,11 @@ inline double extent_about(const Shape& s, const Vec3& p) {
             return c + std::hypot(shape.radius, shape.half_length);
           if constexpr (std::is_same_v<T, Sphere>) return c + shape.radius;
           if constexpr (std::is_same_v<T, Cone>) return c + std::hypot(shape.radius, shape.height);
+          if constexpr (std::is_same_v<T, MeshShape>) {
+            double r = 0.0;
+            for (const Vec3& v : shape.mesh->vertices()) r = std::max(r, norm(v));
+            return c + r;
+          }
         }
       },
       s);
@@ -168,6 +190,12 @@ inline Vec3 support(const Shape& s, const Vec3& u) {
                  shape.radius * radial(u);
         } else if constexpr (std::is_same_v<T, Sphere>) {
           return shape.center + shape.radius * u;
+        } else if constexpr (std::is_same_v<T, MeshShape>) {
+          const auto& v = shape.mesh->vertices();
+          std::size_t best = 0;
+          for (std::size_t k = 1; k < v.size(); ++k)
+            if (dot(v[k], u) > dot(v[best], u)) best = k;
+          return shape.center + v[best];
         } else {  // Cone: the tip or a point of the base rim
           const Vec3 tip = shape.center + Vec3{shape.height, 0.0, 0.0};
           const Vec3 rim = shape.center + shape.radius * radial(u);

@@ -81,6 +81,10 @@ void tessellate(const Body& b, SurfaceTriangles& out, int sides) {
     revolve(bld, cy->center, {{-h, 0.0}, {-h, r}, {h, r}, {h, 0.0}}, sides);
   } else if (const auto* co = std::get_if<Cone>(&b.shape)) {
     revolve(bld, co->center, {{0.0, 0.0}, {0.0, co->radius}, {co->height, 0.0}}, sides);
+  } else if (const auto* m = std::get_if<MeshShape>(&b.shape)) {
+    const std::uint32_t first = static_cast<std::uint32_t>(out.points.size());
+    for (const Vec3& v : m->mesh->vertices()) bld.point(m->center + v);
+    for (const auto& f : m->mesh->faces()) bld.tri(first + f[0], first + f[1], first + f[2]);
   } else if (const auto* s = std::get_if<Sphere>(&b.shape)) {
     std::vector<std::array<double, 2>> profile;
     const int bands = sides / 2;

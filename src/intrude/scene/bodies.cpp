@@ -42,8 +42,9 @@ Body make_body(const BodySpec& spec, std::uint32_t material, double time) {
       b.shape = Cone{c, spec.radius, spec.height};
       break;
     case BodyShape::kMesh:
-      throw std::invalid_argument("config error: intruders: body '" + spec.name +
-                                  "': mesh bodies are not available in this build");
+      b.shape =
+          MeshShape{c, std::make_shared<TriangleMesh>(TriangleMesh::read(spec.mesh, spec.scale))};
+      break;
   }
   if (spec.shape == BodyShape::kCylinder || spec.shape == BodyShape::kCone) {
     const Vec3 a = vec(spec.axis);
@@ -138,7 +139,14 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
     for (std::uint32_t other = 1; other < mat; ++other)
       world.materials.set_interaction(other, mat, 1.0, 0.0);  // bodies do not touch each other
     world.materials.set_interaction(mat, mat, 1.0, 0.0);
-    Body b = make_body(spec, mat, t0);
+    Body b;
+    try {
+      b = make_body(spec, mat, t0);
+    } catch (const std::runtime_error& e) {  // a mesh or a motion table that cannot be read
+      throw std::invalid_argument(fmt::format("{}: {}", key, e.what()));
+    } catch (const std::invalid_argument& e) {  // e.g. an open mesh as a free body
+      throw std::invalid_argument(fmt::format("{}: {}", key, e.what()));
+    }
     // Its lowest point position[2] above the highest grain beneath its footprint (as the
     // paper's rods start), or above the free surface where no grain lies beneath.
     const double rmax = 0.5 * cfg.particles.largest_diameter();

@@ -248,7 +248,7 @@ void World::load(std::istream& in) {
     get(in, free_started);
     b.motion.free_started = free_started != 0;
   }
-  for (Body& b : bodies) b.start(settings.timestep, settings.skin);  // checks, extents
+  for (Body& b : bodies) start_body(b);  // checks, extents, mesh indexes
   if (contact_force_.size() != pairs_.pairs() || boundary_force_.size() != boundary_.size())
     throw std::runtime_error("checkpoint is corrupt (contact arrays)");
   ready_ = true;

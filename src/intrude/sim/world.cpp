@@ -19,7 +19,7 @@ void World::setup() {
     for (double r : particles.radius) dmin = std::min(dmin, 2.0 * r);
     settings.skin = particles.size() ? 0.25 * dmin : 1e-3;
   }
-  for (Body& b : bodies) b.start(settings.timestep, settings.skin);
+  for (Body& b : bodies) start_body(b);
   rebuild();
   force_pass(0.0, 0.0);  // springs do not advance in the setup pass (as LIGGGHTS)
   ready_ = true;
@@ -28,9 +28,18 @@ void World::setup() {
 void World::add_body(Body body) {
   finish_step();
   if (body.extent == 0.0) body.extent = extent_about(body.shape, body.reference);
-  if (ready_) body.start(settings.timestep, settings.skin);
+  if (ready_) start_body(body);
   bodies.push_back(std::move(body));
   if (ready_) rebuild();
+}
+
+void World::start_body(Body& b) const {
+  b.start(settings.timestep, settings.skin);
+  double rmax = 0.0;
+  for (double r : particles.radius) rmax = std::max(rmax, r);
+  // A mesh answers exactly within this reach of its surface: every candidate (distance below
+  // r + skin) and every contact.
+  prepare_shape(b.shape, rmax + settings.skin);
 }
 
 void World::step(bool finish) {

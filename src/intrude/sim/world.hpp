@@ -161,6 +161,8 @@ class World {
   void index_lists();
   void build_boundary_list(BoundaryList& out) const;
   void require_finished(const char* what) const;
+  // Checks and starts a body's motion and prepares its shape's queries (a mesh's index).
+  void start_body(Body& b) const;
 
   // Step control.
   double time_ = 0.0;
