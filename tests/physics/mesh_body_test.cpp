@@ -22,8 +22,8 @@ struct Outcome {
   double max_contacts = 0;  // largest number of boundary contacts the grain had at once
 };
 
-Outcome bounce(bool mesh, const Vec3& start, const Vec3& velocity, double friction,
-               double time, const Vec3& spin = {}) {
+Outcome bounce(bool mesh, const Vec3& start, const Vec3& velocity, double friction, double time,
+               const Vec3& spin = {}) {
   World w = testing::two_material_world(2500.0, 5e6, 0.3, 0.5, friction);
   w.settings.timestep = 1e-6;
   Body b;

@@ -42,6 +42,9 @@ struct Body {
 
   // What a grain's contact needs of the body at the grain's centre x: the signed distance and
   // outward normal of the closest surface point, and that point's velocity v + w x r.
+  // Neither turned nor turning: every surface point moves with `velocity` (walls, the paper's
+  // rods), and surface_at is the shape's closest point alone.
+  bool translates_only() const { return orientation.is_identity() && angular_velocity == Vec3{}; }
   SurfaceContact surface_at(const Vec3& x) const {
     const SurfacePoint sp = orientation.is_identity() ? closest_point(shape, x) : turned_closest(x);
     if (angular_velocity == Vec3{}) return {sp.distance, sp.normal, velocity};

@@ -142,8 +142,24 @@ inline void prepare_shape(Shape& s, double reach) {
     if (!m->mesh->prepared() || m->mesh->reach() < reach) m->mesh->prepare(reach);
 }
 
-inline SurfacePoint closest_point(const Shape& s, const Vec3& x) {
-  return std::visit([&](const auto& shape) { return shape.closest(x); }, s);
+// By the variant's index, so that the analytic shapes inline into the contact loops (std::visit
+// over six alternatives, one of them holding a pointer, became an out-of-line call).
+static_assert(std::variant_size_v<Shape> == 6, "closest_point: one case per alternative");
+[[gnu::always_inline]] inline SurfacePoint closest_point(const Shape& s, const Vec3& x) {
+  switch (s.index()) {
+    case 0:
+      return std::get_if<0>(&s)->closest(x);
+    case 1:
+      return std::get_if<1>(&s)->closest(x);
+    case 2:
+      return std::get_if<2>(&s)->closest(x);
+    case 3:
+      return std::get_if<3>(&s)->closest(x);
+    case 4:
+      return std::get_if<4>(&s)->closest(x);
+    default:
+      return std::get_if<5>(&s)->closest(x);
+  }
 }
 
 // The largest distance of a point of the shape from `p` (an upper bound; infinite for a plane).

@@ -36,6 +36,10 @@ void World::boundary_stage(double spring_dt) {
     }
     b.size = 0;
   };
+  // Per body, once per pass: whether its contacts need more than the shape's closest point.
+  translates_only_.resize(bodies.size());
+  for (std::size_t b = 0; b < bodies.size(); ++b) translates_only_[b] = bodies[b].translates_only();
+  const std::uint8_t* const translates_only = translates_only_.data();
 #pragma omp parallel if (ne >= kParallelMin)
   {
     WallBatch& batch = wall_batches_[static_cast<std::size_t>(omp_get_thread_num())];
@@ -54,7 +58,14 @@ void World::boundary_stage(double spring_dt) {
       const Body& body = bodies[boundary_.body[e]];
       const GrainShape& gs = shape[p];
       const GrainMotion& gm = motion[p];
-      const SurfaceContact sp = body.surface_at(Vec3{gs.x, gs.y, gs.z});
+      const Vec3 xg{gs.x, gs.y, gs.z};
+      SurfaceContact sp;
+      if (translates_only[boundary_.body[e]]) {
+        const SurfacePoint c = closest_point(body.shape, xg);
+        sp = {c.distance, c.normal, body.velocity};
+      } else {
+        sp = body.surface_at(xg);
+      }
       if (gs.r - sp.distance <= 0.0) {
         boundary_.spring[e] = {};
         boundary_force_[e] = boundary_torque_[e] = boundary_body_torque_[e] = {};

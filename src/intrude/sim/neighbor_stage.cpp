@@ -125,11 +125,15 @@ void World::build_boundary_list(BoundaryList& out) const {
   // Per particle, the bodies within reach; particles ascend, so the list is sorted.
   std::vector<std::uint8_t>& flags = boundary_flags_;
   flags.resize(n * nb);
+  std::vector<std::uint8_t> plain(nb);  // the shape's own distance will do (body.hpp)
+  for (std::size_t b = 0; b < nb; ++b) plain[b] = bodies[b].translates_only();
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     const double reach = particles.radius[i] + settings.skin;
+    const Vec3& x = particles.position[i];
     for (std::size_t b = 0; b < nb; ++b)
-      flags[i * nb + b] = bodies[b].surface_at(particles.position[i]).distance < reach;
+      flags[i * nb + b] = (plain[b] ? closest_point(bodies[b].shape, x).distance
+                                    : bodies[b].surface_at(x).distance) < reach;
   }
   out = {};
   for (std::size_t i = 0; i < n; ++i)

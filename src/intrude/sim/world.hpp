@@ -178,9 +178,10 @@ class World {
   // (refreshed every force pass), and the per-thread contact batches.
   std::vector<GrainShape> shape_;
   std::vector<GrainMotion> motion_;
-  std::vector<HertzBatch> batches_;      // one contact batch per OpenMP thread (reused)
-  std::vector<WallBatch> wall_batches_;  // the same for wall and rod contacts
-  bool single_material_ = false;         // all particles share one material (index_lists)
+  std::vector<HertzBatch> batches_;            // one contact batch per OpenMP thread (reused)
+  std::vector<WallBatch> wall_batches_;        // the same for wall and rod contacts
+  std::vector<std::uint8_t> translates_only_;  // per body, set by each boundary stage
+  bool single_material_ = false;               // all particles share one material (index_lists)
 
   // Neighbour search and lists.
   CellGrid grid_;
