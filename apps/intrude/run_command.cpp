@@ -135,13 +135,18 @@ void warn_about_packing(const RunConfig& cfg, const BedStats& bed) {
                bed.packing_fraction, cfg.bed.packing_fraction, cfg.bed.densify_friction);
 }
 
-void print_results(const fs::path& out, const World& world, const BedStats& bed, bool cached,
-                   const IntrusionResult& res, int threads) {
-  const double pss =
-      res.wall_time > 0 ? double(world.particles.size()) * double(res.steps) / res.wall_time : 0.0;
+// The bed's line of the results, and the run's throughput.
+double print_bed(const World& world, const BedStats& bed, bool cached, std::uint64_t steps,
+                 double wall_time) {
   fmt::print("particles {}  packing fraction {:.4f}  surface {:.2f} mm  bed {}\n",
              world.particles.size(), bed.packing_fraction, bed.surface_height * 1e3,
              cached ? "from cache" : fmt::format("prepared in {:.1f} s", bed.wall_time));
+  return wall_time > 0 ? double(world.particles.size()) * double(steps) / wall_time : 0.0;
+}
+
+void print_results(const fs::path& out, const World& world, const BedStats& bed, bool cached,
+                   const IntrusionResult& res, int threads) {
+  const double pss = print_bed(world, bed, cached, res.steps, res.wall_time);
   fmt::print("intrusion to {:.1f} mm: {} steps in {:.1f} s ({:.3g} particle-steps/s, {} threads)\n",
              res.final_depth * 1e3, res.steps, res.wall_time, pss, threads);
   fmt::print("W = {:.6g} J  (above the surface: {:.3g} J)  peak force {:.4g} N\n", res.work,
@@ -151,11 +156,7 @@ void print_results(const fs::path& out, const World& world, const BedStats& bed,
 
 void print_bodies_results(const fs::path& out, const World& world, const BedStats& bed, bool cached,
                           const BodiesResult& res, int threads) {
-  const double pss =
-      res.wall_time > 0 ? double(world.particles.size()) * double(res.steps) / res.wall_time : 0.0;
-  fmt::print("particles {}  packing fraction {:.4f}  surface {:.2f} mm  bed {}\n",
-             world.particles.size(), bed.packing_fraction, bed.surface_height * 1e3,
-             cached ? "from cache" : fmt::format("prepared in {:.1f} s", bed.wall_time));
+  const double pss = print_bed(world, bed, cached, res.steps, res.wall_time);
   fmt::print(
       "{:.4g} s simulated (stopped by {}): {} steps in {:.1f} s ({:.3g} particle-steps/s, "
       "{} threads)\n",

@@ -22,10 +22,12 @@ struct Outcome {
   double max_contacts = 0;  // largest number of boundary contacts the grain had at once
 };
 
-Outcome bounce(bool mesh, const Vec3& start, const Vec3& velocity, double friction, double time,
-               const Vec3& spin = {}) {
+// One grain and the box (analytic or a mesh of 4 x 4 divisions per face), stepped for `time`.
+Outcome run_grain(bool mesh, const Vec3& start, const Vec3& velocity, const Vec3& spin,
+                  double friction, const Vec3& gravity, double time) {
   World w = testing::two_material_world(2500.0, 5e6, 0.3, 0.5, friction);
   w.settings.timestep = 1e-6;
+  w.settings.gravity = gravity;
   Body b;
   b.material = 1;
   b.reference = kCentre;
@@ -47,6 +49,11 @@ Outcome bounce(bool mesh, const Vec3& start, const Vec3& velocity, double fricti
   o.v = w.particles.velocity[0];
   o.w = w.particles.angular_velocity[0];
   return o;
+}
+
+Outcome bounce(bool mesh, const Vec3& start, const Vec3& velocity, double friction, double time,
+               const Vec3& spin = {}) {
+  return run_grain(mesh, start, velocity, spin, friction, {}, time);
 }
 
 void expect_same(const Outcome& a, const Outcome& b, double tol) {
@@ -82,29 +89,7 @@ TEST(MeshBody, ReboundOffAMeshBoxIsTheAnalyticBoxs) {
 TEST(MeshBody, SlidingAcrossTrianglesKeepsOneContactAndItsSpring) {
   const Vec3 start = kCentre + Vec3{-0.008, -0.001, kHalf.z + kR - 1e-6};
   const auto slide = [&](bool mesh) {
-    World w = testing::two_material_world(2500.0, 5e6, 0.3, 0.5, 0.3);
-    w.settings.timestep = 1e-6;
-    w.settings.gravity = {0, 0, -9.81};
-    Body b;
-    b.material = 1;
-    b.reference = kCentre;
-    if (mesh)
-      b.shape = MeshShape{kCentre, std::make_shared<TriangleMesh>(make_box_mesh(kHalf, 4))};
-    else
-      b.shape = Prism{kCentre, kHalf};
-    w.bodies.push_back(b);
-    w.particles.add(start, {0.4, 0.1, 0.0}, {}, kR, 2500.0, 0);
-    Outcome o;
-    for (int s = 0; s < 30000; ++s) {
-      w.step();
-      double n = 0;
-      for (const Vec3& f : w.boundary_forces()) n += norm2(f) > 0.0;
-      o.max_contacts = std::max(o.max_contacts, n);
-    }
-    o.x = w.particles.position[0];
-    o.v = w.particles.velocity[0];
-    o.w = w.particles.angular_velocity[0];
-    return o;
+    return run_grain(mesh, start, {0.4, 0.1, 0.0}, {}, 0.3, {0, 0, -9.81}, 0.03);
   };
   const Outcome analytic = slide(false), meshed = slide(true);
   EXPECT_GT(analytic.x.x - start.x, 0.01);  // crossed at least four triangle columns

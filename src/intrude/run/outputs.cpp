@@ -82,6 +82,19 @@ RunFigures run_figures(const World& world, int threads) {
   return {world.particles.size(), world.memory_bytes(), world.pair_list().pairs(), threads};
 }
 
+namespace {
+
+// The bed record of a summary.json: as the cache keeps it, and where it came from.
+json bed_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cached) {
+  json j = bed_stats_json(bed);
+  j["cached"] = bed_cached;
+  j["packing_fraction_target"] = cfg.bed.packing_fraction;
+  j["cache_key"] = bed_cache_key(cfg);
+  return j;
+}
+
+}  // namespace
+
 json run_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cached,
                       const IntrusionResult& res, const RunFigures& f) {
   const double n = static_cast<double>(f.particles);
@@ -91,10 +104,7 @@ json run_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cached
                           {"particle_steps_per_second", pss},
                           {"final_depth_m", res.final_depth},
                           {"stage_times", stage_times_json(res.stage_times)}};
-  json bed_summary = bed_stats_json(bed);
-  bed_summary["cached"] = bed_cached;
-  bed_summary["packing_fraction_target"] = cfg.bed.packing_fraction;
-  bed_summary["cache_key"] = bed_cache_key(cfg);
+  const json bed_summary = bed_summary_json(cfg, bed, bed_cached);
   return {{"program", "intrude"},
           {"version", kVersion},
           {"work_J", res.work},
@@ -157,10 +167,7 @@ json bodies_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cac
                       {"final_position_m", {last.position.x, last.position.y, last.position.z}},
                       {"file", "bodies/" + b.name + ".csv"}});
   }
-  json bed_summary = bed_stats_json(bed);
-  bed_summary["cached"] = bed_cached;
-  bed_summary["packing_fraction_target"] = cfg.bed.packing_fraction;
-  bed_summary["cache_key"] = bed_cache_key(cfg);
+  const json bed_summary = bed_summary_json(cfg, bed, bed_cached);
   return {{"program", "intrude"},
           {"version", kVersion},
           {"bodies", bodies},
