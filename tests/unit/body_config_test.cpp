@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include "intrude/io/config.hpp"
@@ -188,6 +189,25 @@ size = [0.05, 0.005, 0.005]
       }
     }
   }
+}
+
+// Every example under examples/intruders is a valid config whose bodies can be made (mesh files
+// and tables read, motions accepted).
+TEST(BodyConfig, EveryExampleReadsAndItsBodiesAreMade) {
+  const std::filesystem::path dir =
+      std::filesystem::path(INTRUDE_SOURCE_DIR) / "examples/intruders";
+  int configs = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".toml") continue;
+    ++configs;
+    SCOPED_TRACE(e.path().string());
+    const RunConfig c = load_run_config(e.path().string());
+    ASSERT_FALSE(c.bodies.empty());
+    World w = make_container(c);
+    w.setup();
+    EXPECT_NO_THROW(add_bodies(w, c, 0.5 * c.container.fill_height));
+  }
+  EXPECT_GE(configs, 10);
 }
 
 }  // namespace
