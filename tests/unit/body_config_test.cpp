@@ -1,11 +1,13 @@
 // [[intruders]] tables: every shape and motion read, written back and read again to the same
 // config; bad bodies are errors that name intruders[i].key, the value and the rule.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <string>
 
+#include "intrude/boundary/mesh.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/scene/bodies.hpp"
 
@@ -189,6 +191,38 @@ size = [0.05, 0.005, 0.005]
       }
     }
   }
+}
+
+// A free body needs a volume: an open mesh (a square of two triangles) is refused, naming the
+// body and why; a missing mesh file names the file.
+TEST(BodyConfig, FreeOpenMeshAndMissingMeshAreErrors) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("intrude_open_mesh_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  TriangleMesh::from_triangles({{0, 0, 0}, {0.01, 0, 0}, {0.01, 0.01, 0}, {0, 0.01, 0}},
+                               {{0, 1, 2}, {0, 2, 3}})
+      .write_stl((dir / "square.stl").string());
+  const auto error_of = [&](const std::string& mesh, const std::string& motion) {
+    const RunConfig c = parse_run_config(
+        "[run]\nduration = 0.01\n[[intruders]]\nname = \"sheet\"\nshape = \"mesh\"\nmesh = \"" +
+            mesh + "\"\n" + motion,
+        (dir / "run.toml").string());
+    World w = make_container(c);
+    w.setup();
+    try {
+      add_bodies(w, c, 0.05);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string open = error_of("square.stl", "motion = \"free\"\ndensity = 7800\n");
+  EXPECT_NE(open.find("intruders[0] ('sheet')"), std::string::npos) << open;
+  EXPECT_NE(open.find("not closed"), std::string::npos) << open;
+  EXPECT_EQ(error_of("square.stl", ""), "accepted");  // an open mesh is a fine prescribed plate
+  const std::string missing = error_of("nowhere.stl", "");
+  EXPECT_NE(missing.find("nowhere.stl"), std::string::npos) << missing;
+  std::filesystem::remove_all(dir);
 }
 
 // Every example under examples/intruders is a valid config whose bodies can be made (mesh files
