@@ -9,23 +9,10 @@ usage: scripts/make_c_leg.py OUT.stl [--radius 20] [--thickness 4] [--width 10] 
 import argparse
 import math
 import os
-import struct
+import sys
 
-
-def write_stl(path, tris):
-    with open(path + ".tmp", "wb") as f:
-        f.write(b"intrude C leg".ljust(80, b" "))
-        f.write(struct.pack("<I", len(tris)))
-        for a, b, c in tris:
-            u = [b[i] - a[i] for i in range(3)]
-            v = [c[i] - a[i] for i in range(3)]
-            n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
-            ln = math.sqrt(sum(x * x for x in n)) or 1.0
-            f.write(struct.pack("<3f", *[x / ln for x in n]))
-            for p in (a, b, c):
-                f.write(struct.pack("<3f", *p))
-            f.write(b"\0\0")
-    os.replace(path + ".tmp", path)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from make_rod_meshes import write_stl  # noqa: E402
 
 
 def main():
@@ -57,7 +44,7 @@ def main():
     first, last = sections[0], sections[-1]
     tris += [(first[0], first[2], first[1]), (first[0], first[3], first[2])]
     tris += [(last[0], last[1], last[2]), (last[0], last[2], last[3])]
-    write_stl(a.out, tris)
+    write_stl(a.out, tris, b"intrude C leg")
 
 
 if __name__ == "__main__":

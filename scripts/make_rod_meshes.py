@@ -12,9 +12,9 @@ import os
 import struct
 
 
-def write_stl(path, triangles):
+def write_stl(path, triangles, header=b"intrude rod mesh"):
     with open(path + ".tmp", "wb") as f:
-        f.write(b"intrude rod mesh".ljust(80, b" "))
+        f.write(header.ljust(80, b" "))
         f.write(struct.pack("<I", len(triangles)))
         for a, b, c in triangles:
             u = [b[i] - a[i] for i in range(3)]
