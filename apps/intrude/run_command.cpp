@@ -194,7 +194,7 @@ int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, b
     if (!read_bodies_checkpoint(in, fp, resume, bed)) return false;
     placed =
         add_bodies(world, cfg, bed.stats.surface_height, &resume.placed, resume.state.start_time);
-    read_bodies_checkpoint_world(in, world);
+    world.load(in);
     return true;
   });
   if (resumed) {

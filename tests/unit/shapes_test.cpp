@@ -300,7 +300,7 @@ TEST(Tessellate, ClosedOutwardSurfacesOfTheRightVolume) {
     SurfaceTriangles s;
     tessellate(b, s, n);
     const auto [v, area] = enclosed(s);
-    EXPECT_NEAR(v, c.volume, 1e-12 * c.volume / 1e-6);
+    EXPECT_NEAR(v, c.volume, 1e-6 * c.volume);
     EXPECT_NEAR(norm(area), 0.0, 1e-15);
   }
   b.shape = Sphere{{0.1, 0.2, 0.3}, 0.01};

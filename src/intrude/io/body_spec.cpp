@@ -394,11 +394,7 @@ json body_spec_to_json(const BodySpec& b) {
     j["translation_axis"] = arr(b.translation_axis);
     j["fixed_orientation"] = b.fixed_orientation;
   }
-  if (b.motion == BodyMotion::kTable || b.motion == BodyMotion::kServo) {
-  } else if (b.segments.empty()) {
-    j["velocity"] = arr(b.velocity);
-    j["angular_velocity"] = arr(b.angular_velocity);
-  } else {
+  if (!b.segments.empty()) {
     json segs = json::array();
     for (const SegmentSpec& s : b.segments) {
       json e{{"duration", s.duration},
@@ -408,6 +404,9 @@ json body_spec_to_json(const BodySpec& b) {
       segs.push_back(e);
     }
     j["segments"] = segs;
+  } else if (b.motion == BodyMotion::kPrescribed || b.motion == BodyMotion::kFree) {
+    j["velocity"] = arr(b.velocity);
+    j["angular_velocity"] = arr(b.angular_velocity);
   }
   j["depth"] = b.depth;
   j["youngs_modulus"] = b.material.youngs_modulus;

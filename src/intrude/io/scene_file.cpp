@@ -177,14 +177,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& source) {
       for (std::uint32_t a = n_particle_materials; a <= mat; ++a)
         w.materials.set_interaction(a, mat, 1.0, 0.0);  // bodies do not touch each other
       Body b = make_body(spec, mat, 0.0);
-      const Vec3 dz{0.0, 0.0, spec.position[2]};
-      translate(b.shape, dz);
-      b.reference += dz;
-      if (b.motion.kind == MotionKind::kTable)
-        for (std::size_t k = 0; k < b.motion.table.time.size(); ++k) {
-          b.motion.table.position[k] = b.reference + b.motion.table.position[k];
-          b.motion.table.orientation[k] = normalized(b.motion.table.orientation[k] * b.orientation);
-        }
+      lift_body(b, spec.position[2], 0.0);
       w.bodies.push_back(std::move(b));
     }
   }

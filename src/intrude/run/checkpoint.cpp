@@ -128,6 +128,4 @@ bool read_bodies_checkpoint(std::istream& in, const std::string& fingerprint, Bo
   return true;
 }
 
-void read_bodies_checkpoint_world(std::istream& in, World& world) { world.load(in); }
-
 }  // namespace intrude

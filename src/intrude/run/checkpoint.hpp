@@ -58,10 +58,9 @@ bool read_intrusion_checkpoint(std::istream& in, const std::string& fingerprint,
 void write_bodies_checkpoint(std::ostream& out, const std::string& fingerprint, const World& world,
                              const BodiesResume& state, const CheckpointedBed& bed);
 // Reads the records of a bodies checkpoint, not the world: `resume.placed.start_reference` says
-// where to put the placeholder bodies (add_bodies) before read_bodies_checkpoint_world. False
-// when the file is not a bodies checkpoint or belongs to another fingerprint.
+// where to put the placeholder bodies (add_bodies); World::load then reads the rest of the
+// stream. False when the file is not a bodies checkpoint or belongs to another fingerprint.
 bool read_bodies_checkpoint(std::istream& in, const std::string& fingerprint, BodiesResume& resume,
                             CheckpointedBed& bed);
-void read_bodies_checkpoint_world(std::istream& in, World& world);
 
 }  // namespace intrude

@@ -52,7 +52,7 @@ Body make_body(const BodySpec& spec, std::uint32_t material, double time) {
   }
   const auto& o = spec.orientation;
   b.orientation = normalized(from_axis_angle({o[0], o[1], o[2]}, o[3] * M_PI / 180.0) * axis_turn);
-  if (b.orientation == Quat{1.0, 0.0, 0.0, 0.0} || b.orientation.is_identity()) b.orientation = {};
+  if (b.orientation.is_identity()) b.orientation = {};  // drops the signs of zero components
   b.reference = c;
   switch (spec.motion) {
     case BodyMotion::kPrescribed:
@@ -85,11 +85,9 @@ Body make_body(const BodySpec& spec, std::uint32_t material, double time) {
       break;
     }
   }
-  if (spec.motion == BodyMotion::kTable || spec.motion == BodyMotion::kServo) {
-  } else if (spec.segments.empty()) {
-    b.velocity = vec(spec.velocity);
-    b.angular_velocity = vec(spec.angular_velocity);
-  } else {
+  // Table and servo bodies take their velocities from their motion; the others from the
+  // segments, or the constant velocities (a free body's initial ones).
+  if (!spec.segments.empty()) {
     double end = time;
     for (std::size_t s = 0; s < spec.segments.size(); ++s) {
       const SegmentSpec& in = spec.segments[s];
@@ -103,9 +101,26 @@ Body make_body(const BodySpec& spec, std::uint32_t material, double time) {
       m.pivot = vec(in.pivot);
       b.motion.segments.push_back(m);
     }
+  } else if (spec.motion == BodyMotion::kPrescribed || spec.motion == BodyMotion::kFree) {
+    b.velocity = vec(spec.velocity);
+    b.angular_velocity = vec(spec.angular_velocity);
   }
   b.extent = extent_about(b.shape, b.reference);
   return b;
+}
+
+void lift_body(Body& b, double dz, double start_time) {
+  const Vec3 up{0.0, 0.0, dz};
+  translate(b.shape, up);
+  b.reference += up;
+  if (b.motion.kind != MotionKind::kTable) return;
+  // The table moves the body from its placed pose, from start_time on.
+  MotionTable& tab = b.motion.table;
+  for (std::size_t k = 0; k < tab.time.size(); ++k) {
+    tab.time[k] += start_time;
+    tab.position[k] = b.reference + tab.position[k];
+    tab.orientation[k] = normalized(tab.orientation[k] * b.orientation);
+  }
 }
 
 Vec3 support_point(const Body& b, const Vec3& u) {
@@ -157,20 +172,9 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
     const double base = top > -1e300 ? top : surface_height;
     const double lift = start ? start->start_reference.at(i).z - b.reference.z
                               : base + spec.position[2] - lowest_point(b);
-    const Vec3 dz{0.0, 0.0, lift};
-    translate(b.shape, dz);
-    b.reference += dz;
+    lift_body(b, lift, t0);
     for (MotionSegment& s : b.motion.segments)
       if (s.has_pivot) s.pivot.z += surface_height;  // given as a height above the surface
-    if (b.motion.kind == MotionKind::kTable) {
-      // The table moves the body from its placed pose, from the start of the run on.
-      MotionTable& tab = b.motion.table;
-      for (std::size_t k = 0; k < tab.time.size(); ++k) {
-        tab.time[k] += t0;
-        tab.position[k] = b.reference + tab.position[k];
-        tab.orientation[k] = normalized(tab.orientation[k] * b.orientation);
-      }
-    }
     // A body must start clear of every grain.
     const Particles& p = world.particles;
     for (std::size_t g = 0; g < p.size(); ++g) {

@@ -50,6 +50,9 @@ struct BodiesResult {
 // The body a spec describes (shape, orientation, material index, motion starting at `time`),
 // with its reference point at (x, y, 0) of the spec's position; place_on_surface lifts it.
 Body make_body(const BodySpec& spec, std::uint32_t material, double time);
+// Moves a made body up by dz (shape and reference) and puts its motion table, if any, relative to
+// the pose it then has, timed from start_time.
+void lift_body(Body& b, double dz, double start_time);
 // The body's point farthest along the unit direction u, and the height of its lowest point, m.
 Vec3 support_point(const Body& b, const Vec3& u);
 double lowest_point(const Body& b);
