@@ -313,3 +313,22 @@ TEST(Tessellate, ClosedOutwardSurfacesOfTheRightVolume) {
 
 }  // namespace
 }  // namespace intrude
+
+namespace intrude {
+namespace {
+
+// Support points (what places a body by its lowest point) against the shapes' geometry.
+TEST(Support, FarthestPointsOfTheShapes) {
+  const Cone cone{{0.1, 0.2, 0.3}, 0.01, 0.04};
+  expect_vec(support(cone, {1, 0, 0}), {0.14, 0.2, 0.3}, 0.0);   // the tip
+  expect_vec(support(cone, {0, 0, -1}), {0.1, 0.2, 0.29}, 0.0);  // the base rim, lowest
+  expect_vec(support(cone, {-1, 0, 0}), {0.1, 0.2, 0.31}, 0.0);  // a base point (any of the disc)
+  const Prism box{{0, 0, 0}, {1, 2, 3}};
+  expect_vec(support(box, {0.2, -0.5, 0.1}), {1, -2, 3}, 0.0);
+  const Cylinder cyl{{0, 0, 0}, 0.5, 2};
+  expect_vec(support(cyl, {0, 0.6, -0.8}), {2, 0.3, -0.4}, 1e-15);
+  expect_vec(support(Sphere{{1, 1, 1}, 2}, {0, 0, -1}), {1, 1, -1}, 0.0);
+}
+
+}  // namespace
+}  // namespace intrude
