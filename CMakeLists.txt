@@ -62,6 +62,8 @@ intrude_module(sim SOURCES src/intrude/sim/world.cpp src/intrude/sim/block_sched
 intrude_module(scene SOURCES src/intrude/scene/bed.cpp src/intrude/scene/deposit.cpp src/intrude/scene/intrusion.cpp
                src/intrude/scene/measure.cpp src/intrude/scene/bodies.cpp
                DEPS intrude_sim fmt::fmt)
+intrude_module(rft SOURCES src/intrude/rft/rft.cpp src/intrude/rft/predict.cpp
+               DEPS intrude_scene fmt::fmt)
 intrude_module(analysis SOURCES src/intrude/analysis/snapshot.cpp src/intrude/analysis/fields.cpp
                DEPS intrude_sim)
 intrude_module(io SOURCES src/intrude/io/config.cpp src/intrude/io/config_schema.cpp src/intrude/io/body_spec.cpp

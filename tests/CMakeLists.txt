@@ -49,6 +49,8 @@ intrude_test(deposit_test unit unit/deposit_test.cpp)
 intrude_test(deposit_bed_test end_to_end end_to_end/deposit_bed_test.cpp)
 intrude_test(motion_test unit unit/motion_test.cpp)
 intrude_test(rigid_body_test physics physics/rigid_body_test.cpp)
+intrude_test(rft_test physics physics/rft_test.cpp)
+target_link_libraries(rft_test PRIVATE intrude_rft)
 
 # Every #include between modules is a declared CMake dependency (and the check finds a missing one).
 add_test(NAME module_deps COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/tools/check_module_deps.py

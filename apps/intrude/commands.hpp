@@ -13,6 +13,8 @@ struct RunOptions {
   bool quiet = false;
 };
 int run_command(const RunOptions& o);
+// `intrude rft`: RFT predictions of a run config's bodies (same options as run).
+int rft_command(const RunOptions& o);
 
 struct SimulateOptions {
   std::string scene;

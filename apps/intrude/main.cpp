@@ -22,6 +22,16 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--out", run.out, "output directory (default: runs/<config name>)");
   run_cmd->add_flag("--quiet", run.quiet, "no progress line on stderr");
 
+  intrude::app::RunOptions rft;
+  auto* rft_cmd = app.add_subcommand(
+      "rft", "resistive force theory: the force on a run config's bodies along their motion");
+  rft_cmd->add_option("config", rft.config, "TOML config with an [rft] table (docs/rft.md)")
+      ->required();
+  rft_cmd->add_option("--set", rft.overrides, "override a config key: --set rft.zeta=2e5")
+      ->take_all();
+  rft_cmd->add_option("--out", rft.out, "output directory (default: runs/<config name>-rft)");
+  rft_cmd->add_flag("--quiet", rft.quiet, "print nothing");
+
   intrude::app::SimulateOptions sim;
   auto* sim_cmd = app.add_subcommand("simulate", "run a general scene, write trajectory.csv");
   sim_cmd->add_option("scene", sim.scene, "scene TOML (see examples/verify/)")->required();
@@ -52,6 +62,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd) return intrude::app::run_command(run);
+    if (*rft_cmd) return intrude::app::rft_command(rft);
     if (*sim_cmd) return intrude::app::simulate_command(sim);
     if (*sweep_cmd) return intrude::app::sweep_command(sweep);
     if (*analyze_cmd) return intrude::app::analyze_command(analyze);

@@ -25,8 +25,9 @@ constexpr Interval kRestitution{.lo = 0.0, .hi = 1.0, .hi_open = false};
 constexpr Interval kPoisson{.lo = -1.0, .hi = 0.5};
 constexpr Interval kPackingFraction{.lo = 0.3, .hi = 0.66, .lo_open = false, .hi_open = false};
 
-constexpr std::string_view kShapes[] = {"square", "cylinder"};   // IntruderShape
-constexpr std::string_view kBedMethods[] = {"pour", "deposit"};  // BedMethod
+constexpr std::string_view kShapes[] = {"square", "cylinder"};        // IntruderShape
+constexpr std::string_view kBedMethods[] = {"pour", "deposit"};       // BedMethod
+constexpr std::string_view kRftModels[] = {"li2013", "agarwal2023"};  // RftModel
 
 bool monodisperse(const RunConfig& c) { return !c.particles.polydisperse(); }
 bool polydisperse(const RunConfig& c) { return c.particles.polydisperse(); }
@@ -431,6 +432,78 @@ const KeyDef kKeys[] = {
      .help = "simulated time of a run of [[intruders]]; 0: until a body reaches its depth",
      .access = field<&RunConfig::run, &RunSpec::duration>(),
      .written = [](const RunConfig& c) { return c.run.duration != 0.0; }},
+
+    // [rft]: read by `intrude rft` only; written when given, so that the fingerprints and
+    // cache keys of configs without them stay the same.
+    {.key = "rft.model",
+     .type = KeyType::kChoice,
+     .unit = "",
+     .choices = kRftModels,
+     .help = "RFT model of `intrude rft`: 2D RFT with the generic coefficients of Li et al. 2013, "
+             "or the 3D-RFT of Agarwal et al. 2023 (docs/rft.md)",
+     .access = field<&RunConfig::rft, &RftSpec::model>(),
+     .written = [](const RunConfig& c) { return c.rft != RftSpec{}; }},
+    {.key = "rft.zeta",
+     .type = KeyType::kNumber,
+     .unit = "N/m^3",
+     .allowed = kNonNegative,
+     .help = "the medium's scale: the vertical stress per depth on a horizontal plate pushed "
+             "straight down (measured by `intrude rft` calibration runs); agarwal2023 without it: "
+             "from rft.internal_friction and rft.critical_density",
+     .access = field<&RunConfig::rft, &RftSpec::zeta>(),
+     .written = [](const RunConfig& c) { return c.rft != RftSpec{}; }},
+    {.key = "rft.internal_friction",
+     .type = KeyType::kNumber,
+     .unit = "",
+     .allowed = kNonNegative,
+     .help = "agarwal2023 without rft.zeta: the medium's internal friction coefficient mu_int",
+     .access = field<&RunConfig::rft, &RftSpec::internal_friction>(),
+     .written = [](const RunConfig& c) { return c.rft.internal_friction != 0.0; }},
+    {.key = "rft.critical_density",
+     .type = KeyType::kNumber,
+     .unit = "kg/m^3",
+     .allowed = kNonNegative,
+     .help = "agarwal2023 without rft.zeta: the medium's critical-state density rho_c",
+     .access = field<&RunConfig::rft, &RftSpec::critical_density>(),
+     .written = [](const RunConfig& c) { return c.rft.critical_density != 0.0; }},
+    {.key = "rft.surface_friction",
+     .type = KeyType::kNumber,
+     .unit = "",
+     .allowed = kNonNegative,
+     .help = "agarwal2023: tangential stress at most this times the normal stress; 0: each "
+             "body's friction with the grains",
+     .access = field<&RunConfig::rft, &RftSpec::surface_friction>(),
+     .written = [](const RunConfig& c) { return c.rft.surface_friction != 0.0; }},
+    {.key = "rft.surface_height",
+     .type = KeyType::kNumber,
+     .unit = "m",
+     .allowed = kNonNegative,
+     .help = "height of the free surface; 0: that of the cached bed of this config, else "
+             "container.fill_height",
+     .access = field<&RunConfig::rft, &RftSpec::surface_height>(),
+     .written = [](const RunConfig& c) { return c.rft.surface_height != 0.0; }},
+    {.key = "rft.element_size",
+     .type = KeyType::kNumber,
+     .unit = "m",
+     .allowed = kNonNegative,
+     .help = "longest edge of a surface element; 0: half a mean particle diameter",
+     .access = field<&RunConfig::rft, &RftSpec::element_size>(),
+     .written = [](const RunConfig& c) { return c.rft.element_size != 0.0; }},
+    {.key = "rft.sides",
+     .type = KeyType::kInteger,
+     .unit = "",
+     .allowed = {.lo = 3.0, .hi = 1e5, .lo_open = false, .hi_open = false},
+     .help = "facets of cylinders, cones and spheres around their axis",
+     .access = field<&RunConfig::rft, &RftSpec::sides>(),
+     .written = [](const RunConfig& c) { return c.rft.sides != RftSpec{}.sides; }},
+    {.key = "rft.timestep",
+     .type = KeyType::kNumber,
+     .unit = "s",
+     .allowed = kNonNegative,
+     .help = "time between RFT evaluations along the motion; 0: run.timestep x run.output_every "
+             "(the rows of a DEM run)",
+     .access = field<&RunConfig::rft, &RftSpec::timestep>(),
+     .written = [](const RunConfig& c) { return c.rft.timestep != 0.0; }},
 
     // [output]
     {.key = "output.snapshots",

@@ -32,6 +32,7 @@ bool header_matches(std::istream& in, std::uint64_t magic, const std::string& fi
 std::string run_fingerprint(const RunConfig& cfg) {
   nlohmann::json j = without_run_environment(config_to_json(cfg));
   j.erase("output");  // what is written, not what is simulated
+  j.erase("rft");     // read by `intrude rft` only
   return j.dump();
 }
 

@@ -162,6 +162,23 @@ struct BodySpec {
   bool operator==(const BodySpec&) const = default;
 };
 
+// `[rft]`: resistive force theory predictions of the same bodies (`intrude rft`, docs/rft.md);
+// not used by `intrude run`.
+enum class RftModel { kLi2013, kAgarwal2023 };
+
+struct RftSpec {
+  RftModel model = RftModel::kLi2013;
+  double zeta = 0.0;               // N/m^3, alpha_z of a horizontal plate pushed down, per depth
+  double internal_friction = 0.0;  // agarwal2023 without zeta: mu_int of the medium
+  double critical_density = 0.0;   // agarwal2023 without zeta: rho_c, kg/m^3
+  double surface_friction = 0.0;   // agarwal2023 cap; 0: each body's friction with the grains
+  double surface_height = 0.0;     // m; 0: the cached bed's, else container.fill_height
+  double element_size = 0.0;       // m, longest element edge; 0: half a mean diameter
+  int sides = 64;                  // facets of curved primitives around their axis
+  double timestep = 0.0;           // s; 0: run.timestep x run.output_every
+  bool operator==(const RftSpec&) const = default;
+};
+
 struct RunConfig {
   ParticleSpec particles;
   ContainerSpec container;
@@ -173,6 +190,7 @@ struct RunConfig {
   BedSpec bed;
   RunSpec run;
   OutputSpec output;
+  RftSpec rft;
   bool operator==(const RunConfig&) const = default;
 };
 
