@@ -448,7 +448,8 @@ const KeyDef kKeys[] = {
      .unit = "N/m^3",
      .allowed = kNonNegative,
      .help = "the medium's scale: the vertical stress per depth on a horizontal plate pushed "
-             "straight down (measured by `intrude rft` calibration runs); agarwal2023 without it: "
+             "straight down (measured by the calibration sweep of scripts/rft_calibration.py, "
+             "docs/rft.md); agarwal2023 without it: "
              "from rft.internal_friction and rft.critical_density",
      .access = field<&RunConfig::rft, &RftSpec::zeta>(),
      .written = [](const RunConfig& c) { return c.rft != RftSpec{}; }},
