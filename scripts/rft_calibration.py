@@ -2,10 +2,12 @@
 """alpha(beta, gamma) of resistive force theory measured by DEM: a thin plate tilted by beta,
 buried straight down, then moved along the direction gamma (docs/rft.md).
 
-  rft_calibration.py sweep OUT.toml [--grid 7] [--speed 0.1] [--depth 0.025] [--travel 0.015]
-                                    [--pairs B:G,B:G,...] [--seeds 1]
+  rft_calibration.py sweep OUT.toml [--grid 7] [--speed 0.1] [--bury-speed 0.3] [--depth 0.025]
+                                    [--travel 0.015] [--pairs B:G,B:G,...] [--seeds 1]
       writes an `intrude sweep` file over examples/rft/plate_cell.toml: one case per (beta,
-      gamma) on a grid over [-90, 90] degrees (or the listed pairs), zipped.
+      gamma) on a grid over [-90, 90] degrees (or the listed pairs), zipped: the plate is pushed
+      straight down at bury-speed until its centre is `depth` below the free surface, then moved
+      `travel` along gamma at `speed`.
   rft_calibration.py analyze SWEEP_DIR [--out DIR] [--figure PNG]
       reads the finished cases: alpha_z, alpha_x (N/m^3) with their uncertainties, zeta =
       alpha_z(0, 90), the generic shape of Li et al. 2013 scaled by zeta beside them; writes
@@ -67,11 +69,11 @@ def write_sweep(a):
         for b_deg, g_deg in pairs:
             b, g = math.radians(b_deg), math.radians(g_deg)
             down = a.depth + half_height(b) + START_HEIGHT  # bury the centre at a.depth
-            t1 = down / a.speed
+            t1 = down / a.bury_speed
             v2 = tuple(0.0 if abs(c) < 1e-12 else c
                        for c in (a.speed * math.cos(g), 0.0, -a.speed * math.sin(g)))
             orient.append(f"[0, 1, 0, {fmt(-b_deg)}]")
-            segs.append(f"[{{duration = {fmt(t1)}, velocity = [0, 0, {fmt(-a.speed)}]}}, "
+            segs.append(f"[{{duration = {fmt(t1)}, velocity = [0, 0, {fmt(-a.bury_speed)}]}}, "
                         f"{{velocity = [{fmt(v2[0])}, 0, {fmt(v2[2])}]}}]")
             seeds.append(str(seed))
     durations = []
@@ -83,7 +85,8 @@ def write_sweep(a):
                            "plate_cell.toml", out.resolve().parent)
     lines = [
         "# alpha(beta, gamma) by DEM: written by scripts/rft_calibration.py sweep "
-        f"(speed {a.speed} m/s, centre buried to {a.depth} m, then {a.travel} m along gamma)",
+        f"(centre buried to {a.depth} m at {a.bury_speed} m/s, then {a.travel} m along gamma at "
+        f"{a.speed} m/s)",
         f'base = "{base}"', 'mode = "zip"', "threads_per_case = 1", "[vary]",
         '"intruders[0].orientation" = [' + ", ".join(orient) + "]",
         '"intruders[0].segments" = [' + ", ".join(segs) + "]",
@@ -239,6 +242,7 @@ def main():
     s.add_argument("out")
     s.add_argument("--grid", type=int, default=7)
     s.add_argument("--speed", type=float, default=0.1)
+    s.add_argument("--bury-speed", type=float, default=0.3)
     s.add_argument("--depth", type=float, default=0.025)
     s.add_argument("--travel", type=float, default=0.015)
     s.add_argument("--pairs", default="")

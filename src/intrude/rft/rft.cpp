@@ -138,11 +138,21 @@ Wrench body_wrench(const Medium& m, const Body& b, double max_edge, int sides, s
   // A body that only translates: every point of a triangle has the same velocity, the stress
   // is the same over it and the cut at the surface alone makes the centroid rule exact; trailing
   // triangles are left out at once.
+  // A turning body: n.v is linear over a triangle, so one that trails at its three corners
+  // trails everywhere.
   const bool turning = !(b.angular_velocity == Vec3{});
+  const auto velocity = [&](const Vec3& x) {
+    return b.velocity + cross(b.angular_velocity, x - b.reference);
+  };
   std::vector<Element> elements;
   for (const auto& t : s.triangles) {
     const Vec3 &p0 = s.points[t[0]], &p1 = s.points[t[1]], &p2 = s.points[t[2]];
-    if (!turning && dot(cross(p1 - p0, p2 - p0), b.velocity) <= 0.0) continue;
+    const Vec3 n = cross(p1 - p0, p2 - p0);
+    if (!turning && dot(n, b.velocity) <= 0.0) continue;
+    if (turning && dot(n, velocity(p0)) <= 0.0 && dot(n, velocity(p1)) <= 0.0 &&
+        dot(n, velocity(p2)) <= 0.0)
+      continue;
+    if (p0.z >= m.surface_height && p1.z >= m.surface_height && p2.z >= m.surface_height) continue;
     submerged_elements(p0, p1, p2, m.surface_height,
                        turning ? max_edge : std::numeric_limits<double>::infinity(), elements);
   }
@@ -151,7 +161,7 @@ Wrench body_wrench(const Medium& m, const Body& b, double max_edge, int sides, s
   for (const Element& e : elements) {
     const Vec3 r = e.centre - b.reference;
     const Vec3 f = (e.area * (m.surface_height - e.centre.z)) *
-                   element_stress(m, e.normal, b.velocity + cross(b.angular_velocity, r));
+                   element_stress(m, e.normal, velocity(e.centre));
     w.force += f;
     w.torque += cross(r, f);
   }
