@@ -3,6 +3,7 @@
 // run of bodies writes them: bodies/NAME.csv, summary.json, config.toml.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -92,10 +93,10 @@ nlohmann::json summary_json(const RunConfig& cfg, const rft::Prediction& p, doub
 int rft_command(const RunOptions& o) {
   const RunConfig cfg = load_run_config(o.config, o.overrides);
   check_medium(cfg);
-  if (cfg.bodies.empty()
-          ? false
-          : cfg.run.duration <= 0.0 && std::all_of(cfg.bodies.begin(), cfg.bodies.end(),
-                                                   [](const BodySpec& b) { return b.depth <= 0; }))
+  const bool no_end = !cfg.bodies.empty() && cfg.run.duration <= 0.0 &&
+                      std::all_of(cfg.bodies.begin(), cfg.bodies.end(),
+                                  [](const BodySpec& b) { return b.depth <= 0.0; });
+  if (no_end)
     throw ConfigError(
         "config error: no body has a depth and run.duration = 0: the RFT motion "
         "would never end");

@@ -1,6 +1,8 @@
 // Resistive force theory (rft/rft.hpp) against values worked out by hand from the published
 // coefficients, the exact integral of zeta |z| over flat faces, the analytic torque on a
 // turning paddle, and the mesh box against the analytic box.
+#include "intrude/rft/rft.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 #include "intrude/boundary/mesh.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/rft/predict.hpp"
-#include "intrude/rft/rft.hpp"
 
 using namespace intrude;
 using namespace intrude::rft;
@@ -151,9 +152,8 @@ TEST(Rft, HorizontalPlatePushedDownFeelsZetaAreaDepth) {
   const Body b = box({0.1, 0.1, surface - h + half.z}, half, {0.0, 0.0, -1.0});
   const double area = 4.0 * half.x * half.y;
   for (Model model : {Model::kLi2013, Model::kAgarwal2023}) {
-    const double scale = model == Model::kLi2013
-                             ? zeta
-                             : zeta / agarwal2023_generic({0, 0, -1}, {0, 0, -1}).z;
+    const double scale =
+        model == Model::kLi2013 ? zeta : zeta / agarwal2023_generic({0, 0, -1}, {0, 0, -1}).z;
     const Wrench w = body_wrench(medium(model, scale, surface), b, 1e-3);
     EXPECT_NEAR(w.force.z, zeta * area * h, 1e-12 * zeta * area * h) << model_name(model);
     EXPECT_NEAR(w.force.x, 0.0, 1e-15 * w.force.z);
