@@ -60,7 +60,7 @@ intrude_module(sim SOURCES src/intrude/sim/world.cpp src/intrude/sim/block_sched
                src/intrude/sim/checkpoint.cpp
                DEPS intrude_neighbor intrude_boundary intrude_contact)
 intrude_module(scene SOURCES src/intrude/scene/bed.cpp src/intrude/scene/deposit.cpp src/intrude/scene/intrusion.cpp
-               src/intrude/scene/measure.cpp src/intrude/scene/bodies.cpp
+               src/intrude/scene/measure.cpp src/intrude/scene/bodies.cpp src/intrude/scene/runaway.cpp
                DEPS intrude_sim fmt::fmt)
 intrude_module(analysis SOURCES src/intrude/analysis/snapshot.cpp src/intrude/analysis/fields.cpp
                DEPS intrude_sim)

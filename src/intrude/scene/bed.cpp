@@ -1,6 +1,8 @@
 // Bed preparation: container, random insertion, pour and settle, optional densification.
 #include "intrude/scene/bed.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -17,6 +19,7 @@
 #include "intrude/neighbor/periodic_images.hpp"
 #include "intrude/scene/deposit.hpp"
 #include "intrude/scene/measure.hpp"
+#include "intrude/scene/runaway.hpp"
 
 namespace intrude {
 
@@ -403,10 +406,18 @@ void settle(World& world, const RunConfig& cfg, double min_time, double t0, cons
       progress({phase, frac, world.time(), 0.0,
                 elapsed > 0 ? world.particles.size() * done_here / elapsed : 0.0, elapsed, ratio});
     }
-    if (!std::isfinite(ratio))
-      throw std::runtime_error(std::string("bed preparation diverged in phase ") + phase +
-                               ": the kinetic energy is not finite at t = " + std::to_string(t) +
-                               " s (overlapping start or too large run.timestep)");
+    // The kinetic energy is not finite, or a grain left the container: name the first grain.
+    const GrainBounds bounds =
+        container_bounds(cfg.container, cfg.particles.largest_diameter(), world);
+    std::string what = runaway_grain(world.particles, bounds);
+    if (what.empty() && !std::isfinite(ratio)) what = "the kinetic energy is not finite";
+    if (!what.empty())
+      fail_runaway(fmt::format("the bed preparation (phase {})", phase), world.time(),
+                   world.steps_done(),
+                   what,
+                   "an overlapping start or too large a run.timestep; the bed's checkpoint (a "
+                   ".partial file) holds the state of the last check before this, and a rerun "
+                   "resumes from it: lower run.timestep (another config prepares another bed)");
     if (t >= min_time && ratio < cfg.bed.settle_energy_ratio) break;
     if (t > cfg.bed.max_settle_time)
       throw std::runtime_error(

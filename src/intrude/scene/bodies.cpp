@@ -9,6 +9,7 @@
 
 #include "intrude/boundary/tessellate.hpp"
 #include "intrude/scene/measure.hpp"
+#include "intrude/scene/runaway.hpp"
 
 namespace intrude {
 
@@ -261,6 +262,9 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
       cfg.run.duration > 0.0 ? static_cast<std::uint64_t>(std::ceil(cfg.run.duration / dt - 1e-9))
                              : std::numeric_limits<std::uint64_t>::max();
   const auto every = static_cast<std::uint64_t>(cfg.run.output_every);
+  const GrainBounds bounds =
+      container_bounds(cfg.container, cfg.particles.largest_diameter(), world);
+  const std::string advice = checkpoint_advice("bodies.checkpoint");
   const std::size_t lead = 0;  // the snapshot depths follow the first body
   auto last_report = Clock::now();
   std::uint64_t step = st.step;
@@ -298,9 +302,14 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
       prev[k] = cur;
     }
     const bool last = done || step == max_steps;
-    if (step % every == 0 || last)
+    const bool row = step % every == 0 || last;
+    const bool checkpoint_now = checkpoint && !last && step % checkpoint_every == 0;
+    // At each row and before each checkpoint: no checkpoint holds a state that fails it.
+    if (row || checkpoint_now)
+      check_runaway(world, bounds, "the run of the bodies", world.time() - t0, step, advice);
+    if (row)
       for (std::size_t k = 0; k < nb; ++k) res.bodies[k].samples.push_back(prev[k]);
-    if (checkpoint && !last && step % checkpoint_every == 0) {
+    if (checkpoint_now) {
       world.finish_step();
       BodiesResume now{st, res.bodies, prev, placed};
       now.state.step = step;

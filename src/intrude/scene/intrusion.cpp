@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "intrude/scene/measure.hpp"
+#include "intrude/scene/runaway.hpp"
 
 namespace intrude {
 
@@ -79,6 +80,9 @@ IntrusionResult run_intrusion(World& world, const RunConfig& cfg, const Rods& ro
   }
   auto last_report = Clock::now();
   const auto every = static_cast<std::uint64_t>(cfg.run.output_every);
+  const GrainBounds bounds =
+      container_bounds(cfg.container, cfg.particles.largest_diameter(), world);
+  const std::string advice = checkpoint_advice("intrusion.checkpoint");
   // Per-pair forces are kept only for the steps that end at a snapshot depth.
   const auto ends_at_snapshot = [&](std::uint64_t s) {
     if (!snapshot) return false;
@@ -106,13 +110,18 @@ IntrusionResult run_intrusion(World& world, const RunConfig& cfg, const Rods& ro
     const double above_hi = std::min(cur.depth, 0.0);
     if (above_hi > st.prev.depth) st.work_above_surface += mean_f * (above_hi - st.prev.depth);
     st.peak_force = std::max(st.peak_force, cur.fz_total);
-    if (st.step % every == 0 || st.step == st.steps) res.samples.push_back(cur);
+    const bool row = st.step % every == 0 || st.step == st.steps;
+    const bool checkpoint_now = checkpoint && st.step % checkpoint_every == 0 && st.step < st.steps;
+    // At each row and before each checkpoint: no checkpoint holds a state that fails it.
+    if (row || checkpoint_now)
+      check_runaway(world, bounds, "the intrusion", cur.time, st.step, advice);
+    if (row) res.samples.push_back(cur);
     // Snapshots at the first step reaching each requested depth (stateless: resumes cleanly).
     if (snapshot)
       for (double zs : cfg.output.snapshot_depths)
         if (st.prev.depth < zs && cur.depth >= zs) snapshot(world, cur.depth);
     st.prev = cur;
-    if (checkpoint && st.step % checkpoint_every == 0 && st.step < st.steps) {
+    if (checkpoint_now) {
       IntrusionState now = st;
       now.wall_time_before += std::chrono::duration<double>(Clock::now() - t_start).count();
       checkpoint(world, now, res.samples);
