@@ -3,15 +3,18 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <ostream>
 #include <sstream>
+#include <tuple>
 
 #include "intrude/io/body_spec.hpp"
 #include "intrude/io/toml_reader.hpp"
 #include "intrude/scene/bodies.hpp"
+#include "intrude/scene/runaway.hpp"
 
 namespace intrude {
 
@@ -25,9 +28,20 @@ Vec3 read_vec3(Reader& r, const std::string& key, Vec3 fallback, bool required =
   }
   const toml::array* a = n->as_array();
   if (!a || a->size() != 3 || !(*a)[0].is_number() || !(*a)[1].is_number() || !(*a)[2].is_number())
-    fail(r.name(key), describe(*n), "must be an array of three numbers");
-  return {(*a)[0].value<double>().value(), (*a)[1].value<double>().value(),
-          (*a)[2].value<double>().value()};
+    fail(r.name(key), describe(*n), "must be an array of three finite numbers");
+  const Vec3 v{(*a)[0].value<double>().value(), (*a)[1].value<double>().value(),
+               (*a)[2].value<double>().value()};
+  if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+    fail(r.name(key), describe(*n), "must be an array of three finite numbers");
+  return v;
+}
+
+// The table `key` of the root (nullptr if absent); any other value there is an error.
+const toml::table* section_table(const toml::table& root, const char* key) {
+  const toml::node* n = root.get(key);
+  if (n && !n->is_table())
+    fail(key, describe(*n), "must be a table: the section [" + std::string(key) + "]");
+  return n ? n->as_table() : nullptr;
 }
 
 std::uint32_t read_material(Reader& r, const World& w) {
@@ -54,6 +68,32 @@ const toml::array* array_of_tables(const toml::table& root, const char* key) {
 
 const auto positive = [](double v) { return v > 0.0; };
 
+// Densities beyond any solid (osmium: 22.6e3 kg/m^3) by far: masses and forces stay finite.
+constexpr double kMaxDensity = 1e6;  // kg/m^3
+// Steps a scene may take (its duration over its time step).
+constexpr double kMaxSceneSteps = 1e9;
+
+// Two particles at one position have no contact normal: an error naming both.
+void refuse_coincident(const Particles& p) {
+  std::vector<std::uint32_t> order(p.size());
+  for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+  const auto key = [&](std::uint32_t i) {
+    return std::tuple(p.position[i].x, p.position[i].y, p.position[i].z);
+  };
+  std::sort(order.begin(), order.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
+  for (std::size_t k = 1; k < order.size(); ++k)
+    if (key(order[k]) == key(order[k - 1])) {
+      const std::uint32_t a = std::min(order[k], order[k - 1]),
+                          b = std::max(order[k], order[k - 1]);
+      const Vec3& x = p.position[a];
+      fail(fmt::format("particles[{}].position", b), fmt::format("[{}, {}, {}]", x.x, x.y, x.z),
+           fmt::format("is the position of particles[{}]: two particles cannot start at one "
+                       "point",
+                       a));
+    }
+}
+
 }  // namespace
 
 Scene parse_scene(const std::string& toml_text, const std::string& source) {
@@ -69,7 +109,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& source) {
   Scene sc;
   World& w = sc.world;
   {
-    const toml::table* sim = root["simulation"].as_table();
+    const toml::table* sim = section_table(root, "simulation");
     toml::table empty;
     Reader r(sim ? *sim : empty, "simulation");
     r.number("duration", sc.duration, positive, "must be > 0");
@@ -80,16 +120,26 @@ Scene parse_scene(const std::string& toml_text, const std::string& source) {
     std::int64_t sort = w.settings.sort_every_rebuilds;
     r.integer("sort_every_rebuilds", sort, 0, 1000000, "must be >= 0");
     w.settings.sort_every_rebuilds = static_cast<int>(sort);
+    bool allow_large = false;
+    r.boolean("allow_large", allow_large);
     r.reject_unknown();
+    const double steps = sc.duration / w.settings.timestep;
+    if (!allow_large && steps > kMaxSceneSteps)
+      fail("simulation.timestep", fmt::format("{}", w.settings.timestep),
+           fmt::format("gives duration / timestep = {:.3g} steps, more than the limit of {:.0e} "
+                       "(set simulation.allow_large = true to run it anyway)",
+                       steps, kMaxSceneSteps));
   }
-  if (const toml::table* mats = root["materials"].as_table()) {
+  if (const toml::table* mats = section_table(root, "materials")) {
     for (const auto& [k, v] : *mats) {
       const std::string name(k.str());
       if (!v.is_table()) fail("materials." + name, describe(v), "must be a table");
       Reader r(*v.as_table(), "materials." + name);
       Material m;
       m.name = name;
-      r.number("density", m.density, positive, "must be > 0");
+      r.number(
+          "density", m.density, [](double rho) { return rho > 0.0 && rho <= kMaxDensity; },
+          "must be in (0, 1e6] (kg/m^3)");
       r.number("youngs_modulus", m.youngs_modulus, positive, "must be > 0");
       r.number(
           "poisson_ratio", m.poisson_ratio, [](double x) { return x > -1.0 && x < 0.5; },
@@ -147,7 +197,9 @@ Scene parse_scene(const std::string& toml_text, const std::string& source) {
       const Vec3 point = read_vec3(r, "point", {}, true);
       const Vec3 normal = read_vec3(r, "normal", {}, true);
       const double len = norm(normal);
-      if (len == 0.0) fail(r.name("normal"), "[0, 0, 0]", "must be a non-zero vector");
+      if (!(len > 0.0) || !std::isfinite(len))
+        fail(r.name("normal"), fmt::format("[{}, {}, {}]", normal.x, normal.y, normal.z),
+             "must be a non-zero vector");
       b.velocity = read_vec3(r, "velocity", {});
       r.reject_unknown();
       b.shape = Plane{point, (1.0 / len) * normal};
@@ -181,6 +233,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& source) {
       w.bodies.push_back(std::move(b));
     }
   }
+  refuse_coincident(w.particles);
   // Every pair of materials that can meet needs restitution and friction.
   for (std::uint32_t a = 0; a < w.materials.size(); ++a)
     for (std::uint32_t b = a; b < w.materials.size(); ++b) {
@@ -197,10 +250,21 @@ Scene parse_scene(const std::string& toml_text, const std::string& source) {
   if (std::fabs(steps - std::round(steps)) > 1e-6 * steps)
     fail("simulation.output_interval", fmt::format("{}", sc.output_interval),
          fmt::format("must be a whole number of time steps ({} s)", w.settings.timestep));
+  // What the start of a run checks (e.g. bodies moving more than half the skin per step), on a
+  // copy: an error of the scene, before anything is written.
+  try {
+    World probe = w;
+    probe.setup();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(std::string("scene error: ") + e.what());
+  }
   return sc;
 }
 
 Scene load_scene(const std::string& path) {
+  if (std::filesystem::is_directory(path))
+    throw ConfigError("scene error: '" + shorten(path) +
+                      "' is a directory; give a scene file, e.g. examples/verify/head_on_wall.toml");
   std::ifstream in(path);
   if (!in) throw ConfigError("scene error: cannot read scene file '" + path + "'");
   std::stringstream s;
@@ -240,7 +304,12 @@ void run_scene(Scene& sc, std::ostream& out) {
   write_trajectory_rows(out, w);
   for (std::uint64_t s = 1; s <= total; ++s) {
     w.step();
-    if (s % every == 0) write_trajectory_rows(out, w);
+    if (s % every == 0) {
+      check_runaway(w, {}, "the scene", w.time(), s,
+                    "trajectory.csv is not written; lower simulation.timestep or check the "
+                    "scene's values");
+      write_trajectory_rows(out, w);
+    }
   }
 }
 
