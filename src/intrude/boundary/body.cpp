@@ -3,8 +3,8 @@
 #include "intrude/boundary/body.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 namespace intrude {
@@ -29,11 +29,11 @@ Vec3 apply_segment(Body& b, double time) {
   return s.velocity;
 }
 
+// Shortest text that reads back as v.
 std::string num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 bool is_unit(const Vec3& a) { return std::fabs(norm(a) - 1.0) < 1e-9; }
@@ -164,9 +164,23 @@ void Body::drift_free(double dt) {
 }
 
 void Body::start(double dt, double skin) {
-  if (motion.kind == MotionKind::kPrescribed) return;
   const std::string who = "body '" + name + "': ";
   const auto fail = [&](const std::string& what) { throw std::invalid_argument(who + what); };
+  if (motion.kind == MotionKind::kPrescribed) {
+    // The lists stay valid while no surface point moves more than half the skin between
+    // rebuilds; a body that moves that far in one step would pass through grains unseen.
+    const auto per_step = [&](const Vec3& v, const Vec3& w) {
+      return (norm(v) + (w == Vec3{} ? 0.0 : norm(w) * extent)) * dt;
+    };
+    double move = motion.segments.empty() ? per_step(velocity, angular_velocity) : 0.0;
+    for (const MotionSegment& s : motion.segments)
+      move = std::max(move, per_step(s.velocity, s.angular_velocity));
+    if (!(move <= 0.5 * skin))
+      fail("moves up to " + num(move) + " m per step of " + num(dt) +
+           " s, more than half the skin (" + num(0.5 * skin) +
+           " m): its speed must be <= skin / (2 dt) = " + num(0.5 * skin / dt) + " m/s");
+    return;
+  }
   if (motion.kind == MotionKind::kTable) {
     validate_table(motion.table, who + "motion table");
   } else if (motion.kind == MotionKind::kServo) {

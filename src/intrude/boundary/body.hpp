@@ -55,9 +55,10 @@ struct Body {
   // the step, then the pose advances with them (a free body drifts with the velocities of its
   // first half kick).
   void advance(double dt, double time);
-  // Checks the motion against the step (time step dt, skin) and sets what it starts from (a
-  // free body's angular momentum from its angular velocity, once); a no-op for prescribed
-  // motion. Throws std::invalid_argument naming the body, the value and the rule.
+  // Checks the motion against the step (time step dt, skin: a prescribed body moves at most
+  // half the skin per step, a servo's cap likewise) and sets what it starts from (a free
+  // body's angular momentum from its angular velocity, once). Throws std::invalid_argument
+  // naming the body, the value and the rule.
   void start(double dt, double skin);
   // The half kick of a free body with the force and torque of the last force pass:
   // v += h (F/m + g), L += h T, then w = R I^-1 R^T L (nothing for other kinds).

@@ -431,6 +431,14 @@ const KeyDef kKeys[] = {
      .help = "simulated time of a run of [[intruders]]; 0: until a body reaches its depth",
      .access = field<&RunConfig::run, &RunSpec::duration>(),
      .written = [](const RunConfig& c) { return c.run.duration != 0.0; }},
+    {.key = "run.allow_large",
+     .type = KeyType::kBoolean,
+     .unit = "",
+     .help = "run even when the estimate made before anything runs exceeds 2e7 grains, 16 GiB "
+             "of memory or 1e9 steps (bed preparation and intrusion; see the rules below)",
+     .flags = kEnvironment,
+     .access = field<&RunConfig::run, &RunSpec::allow_large>(),
+     .written = [](const RunConfig& c) { return c.run.allow_large; }},
 
     // [output]
     {.key = "output.snapshots",
@@ -563,6 +571,39 @@ const KeyRelation kRelations[] = {
          fail("bed.replicate", fmt::format("[{}, {}]", c.bed.replicate_x, c.bed.replicate_y),
               "must be [1, 1] with bed.method = \"deposit\" (a deposit needs no pour to save)");
      }},
+    {"bed.settle_check_interval", "<= bed.max_settle_time",
+     [](const RunConfig& c, const GivenKeys&) {
+       if (c.bed.settle_check_interval > c.bed.max_settle_time)
+         fail("bed.settle_check_interval", num(c.bed.settle_check_interval),
+              fmt::format("must be <= bed.max_settle_time = {} s (the time limit is checked "
+                          "at each check)",
+                          c.bed.max_settle_time));
+     }},
+    {"bed.wall_margin_over_d",
+     "leaves grains to measure: 2 × wall_margin_over_d × d < each side of container.size and "
+     "container.fill_height",
+     [](const RunConfig& c, const GivenKeys&) {
+       const double span = 2.0 * c.bed.wall_margin_over_d * c.particles.mean_diameter();
+       const double room =
+           std::min({c.container.size_x, c.container.size_y, c.container.fill_height});
+       if (!(span < room))
+         fail("bed.wall_margin_over_d", num(c.bed.wall_margin_over_d),
+              fmt::format("leaves no grains to measure the packing fraction on: twice the margin "
+                          "from the walls and the surface is {} m, not less than the smallest of "
+                          "container.size and container.fill_height ({} m)",
+                          span, room));
+     }},
+    {"intruders.speed",
+     "× run.timestep <= half the Verlet skin (run.skin_over_d × the smallest diameter / 2)",
+     [](const RunConfig& c, const GivenKeys&) {
+       const double half_skin = 0.5 * c.run.skin_over_d * c.particles.smallest_diameter();
+       const double move = c.intruders.speed * c.run.timestep;
+       if (move > half_skin)
+         fail("intruders.speed", num(c.intruders.speed),
+              fmt::format("moves the rods {} m per step of {} s, more than half the Verlet skin "
+                          "({} m): must be <= {} m/s",
+                          move, c.run.timestep, half_skin, half_skin / c.run.timestep));
+     }},
     {"run.timestep",
      "<= run.max_timestep_fraction × the Rayleigh time of the smallest grain (docs/physics.md "
      "6.1)",
@@ -575,6 +616,40 @@ const KeyRelation kRelations[] = {
                           "({:.4g} s), i.e. <= {:.4g} s (raise run.max_timestep_fraction to "
                           "override)",
                           run.max_timestep_fraction, tr, run.max_timestep_fraction * tr));
+     }},
+    // Last: the other rules have caught what they can name more precisely.
+    {"run.allow_large",
+     "false: a run estimated at more than 2e7 grains, 16 GiB of memory or 1e9 steps (bed "
+     "preparation and intrusion together) is refused, the estimate in the message; more than "
+     "2^32 - 1 grains are refused always",
+     [](const RunConfig& c, const GivenKeys&) {
+       const RunEstimate e = estimate_run(c);
+       const double steps = e.bed_steps + e.run_steps;
+       const bool ids = !(e.grains < kMaxGrainIds);
+       std::string over;
+       const auto add = [&](bool past, std::string_view what) {
+         if (past) over += fmt::format("{}{}", over.empty() ? "" : ", ", what);
+       };
+       add(!(e.grains <= kMaxGrains), "2e7 grains");
+       add(!(e.memory_bytes <= kMaxMemoryBytes), "16 GiB");
+       add(!(steps <= kMaxSteps), "1e9 steps");
+       if (over.empty() || (c.run.allow_large && !ids)) return;
+       const std::string estimate = fmt::format(
+           "the run is estimated at {:.3g} grains, {:.3g} GiB of memory and {:.3g} steps (bed "
+           "preparation up to {:.3g}, {} {:.3g})",
+           e.grains, e.memory_bytes / double(1ull << 30), steps, e.bed_steps,
+           c.bodies.empty() ? "intrusion" : "bodies", e.run_steps);
+       if (ids)
+         fail("container",
+              fmt::format("size [{}, {}], fill_height {}", c.container.size_x,
+                          c.container.size_y, c.container.fill_height),
+              estimate + ": more grains than the 2^32 - 1 particle ids (container.size, "
+                         "container.fill_height, particles.diameter or bed.particle_count)");
+       fail("run.allow_large", "false",
+            estimate + ", past the limits of " + over +
+                ": check container.size, container.fill_height, particles.diameter, "
+                "run.timestep, the speeds, depths and durations and bed.max_settle_time, or "
+                "set run.allow_large = true to run it anyway");
      }},
 };
 
@@ -682,6 +757,39 @@ std::string KeyDef::rule() const {
       return "an array of numbers" + each;
   }
   return "";
+}
+
+RunEstimate estimate_run(const RunConfig& c) {
+  RunEstimate e;
+  const ContainerSpec& box = c.container;
+  if (c.bed.particle_count > 0) {
+    e.grains = static_cast<double>(c.bed.particle_count);
+  } else {
+    const double phi =
+        c.bed.packing_fraction > 0.0 ? c.bed.packing_fraction : c.bed.pour_packing_fraction;
+    e.grains = phi * box.size_x * box.size_y * box.fill_height / c.particles.mean_volume();
+  }
+  e.memory_bytes = kBytesPerGrain * e.grains;
+  const bool replicated = c.bed.replicate_x * c.bed.replicate_y > 1;
+  const int phases = (c.bed.packing_fraction > 0.0 ? 2 : 1) + (replicated ? 1 : 0);
+  e.bed_steps = phases * c.bed.max_settle_time / c.run.timestep;
+  const double dt = c.run.timestep;
+  if (c.bodies.empty()) {
+    const IntruderSpec& in = c.intruders;
+    e.run_steps =
+        (in.depth + in.start_clearance + c.particles.largest_diameter()) / (in.speed * dt);
+  } else if (c.run.duration > 0.0) {
+    e.run_steps = c.run.duration / dt;
+  } else {
+    // Ended by a depth: known beforehand for bodies that move down at a constant velocity.
+    for (const BodySpec& b : c.bodies)
+      if (b.depth > 0.0 && b.motion == BodyMotion::kPrescribed && b.segments.empty() &&
+          b.velocity[2] < 0.0) {
+        const double steps = (b.position[2] + b.depth) / (-b.velocity[2] * dt);
+        e.run_steps = e.run_steps > 0.0 ? std::min(e.run_steps, steps) : steps;
+      }
+  }
+  return e;
 }
 
 std::span<const KeyDef> config_keys() { return kKeys; }

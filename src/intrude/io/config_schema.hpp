@@ -141,6 +141,23 @@ struct KeyRelation {
   void (*check)(const RunConfig& c, const GivenKeys& given);
 };
 
+// What a run will take, estimated from its config before anything runs; the rule of
+// run.allow_large refuses runs past the limits below.
+struct RunEstimate {
+  double grains = 0.0;        // of the settled bed
+  double memory_bytes = 0.0;  // kBytesPerGrain per grain
+  double bed_steps = 0.0;     // at most: bed.max_settle_time / run.timestep per settling phase
+  double run_steps = 0.0;     // of the intrusion or the bodies (0: not known beforehand)
+};
+RunEstimate estimate_run(const RunConfig& c);
+// The World's state, lists, contact history and buffers: 1.25-1.33 kB per grain measured
+// from 9 k to 1.2 M grains (docs/performance.md), and the list being rebuilt beside them.
+inline constexpr double kBytesPerGrain = 1500.0;
+inline constexpr double kMaxGrains = 2e7;
+inline constexpr double kMaxMemoryBytes = 16.0 * (1ull << 30);
+inline constexpr double kMaxSteps = 1e9;
+inline constexpr double kMaxGrainIds = 4294967295.0;  // particle ids are 32-bit
+
 std::span<const KeyDef> config_keys();
 std::span<const KeyRelation> config_relations();
 const KeyDef* find_config_key(std::string_view key);  // nullptr if none
