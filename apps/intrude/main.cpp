@@ -49,7 +49,13 @@ int main(int argc, char** argv) {
   analyze_cmd->add_option("dir", analyze.dir, "run directory or sweep directory")->required();
   analyze_cmd->add_flag("--quiet", analyze.quiet, "print nothing");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; every usage error exits 2, as a config error does (not
+    // CLI11's own codes).
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   try {
     if (*run_cmd) return intrude::app::run_command(run);
     if (*sim_cmd) return intrude::app::simulate_command(sim);

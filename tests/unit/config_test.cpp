@@ -288,7 +288,26 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"[bed]\nreplicate = [3, 0.5]\n", "bed.replicate", "0.5"},
         BadCase{"[bed]\nreplicate = 3\n", "bed.replicate", "3"},
         BadCase{"[bed]\nreplicate = [30, 1]\n", "bed.replicate", "30"},
-        BadCase{"[bed]\nmethod = \"deposit\"\nreplicate = [2, 2]\n", "bed.replicate", "2"}),
+        BadCase{"[bed]\nmethod = \"deposit\"\nreplicate = [2, 2]\n", "bed.replicate", "2"},
+        // Non-finite values, every float key and element (the finite rule of the table).
+        BadCase{"[output]\nsnapshot_depths = [nan]\n", "output.snapshot_depths", "nan"},
+        BadCase{"[output]\nsnapshot_depths = [0.01, inf]\n", "output.snapshot_depths", "inf"},
+        BadCase{"[container]\nsize = [inf, 0.05]\n", "container.size", "inf"},
+        BadCase{"[intruders]\nspeed = nan\n", "intruders.speed", "nan"},
+        BadCase{"[run]\ntimestep = -inf\n", "run.timestep", "-inf"},
+        // Limits: the estimate of grains, memory and steps, and the rules of single keys.
+        BadCase{"[container]\nsize = [1e308, 1e308]\n", "container", "grains"},
+        BadCase{"[container]\nfill_height = 1e308\n", "container", "fill_height 1e+308"},
+        BadCase{"[container]\nsize = [6, 5]\n", "run.allow_large", "GiB"},
+        BadCase{"[run]\ntimestep = 1e-300\n", "run.allow_large", "steps"},
+        BadCase{"[intruders]\nspeed = 1e-9\n", "run.allow_large", "steps"},
+        BadCase{"[intruders]\nstart_clearance = 1e6\n", "run.allow_large", "steps"},
+        BadCase{"[intruders]\nspeed = 1e6\n", "intruders.speed", "half the Verlet skin"},
+        BadCase{"[intruders]\nspeed = 200\n", "intruders.speed", "200"},
+        BadCase{"[bed]\nsettle_check_interval = 1e6\n", "bed.settle_check_interval", "1000000"},
+        BadCase{"[particles]\ndiameter = 0.006\n[container]\nsize = [0.12, 0.10]\n"
+                "fill_height = 0.08\n[intruders]\ndepth = 0.05\n[bed]\nwall_margin_over_d = 10\n",
+                "bed.wall_margin_over_d", "10"}),
     [](const ::testing::TestParamInfo<BadCase>& param_info) {
       std::string name = param_info.param.key;
       for (char& c : name)
@@ -304,6 +323,68 @@ TEST(Config, OverrideErrorsAreClear) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("intruders.speed = -1"), std::string::npos) << e.what();
   }
+}
+
+TEST(Config, LargeRunsNeedAllowLarge) {
+  const RunConfig c = parse_run_config("", "t", {"container.size=[6, 5]", "run.allow_large=true"});
+  EXPECT_TRUE(c.run.allow_large);
+  const RunEstimate e = estimate_run(c);
+  EXPECT_GT(e.grains, 4e8);  // 6 m x 5 m x 0.1 m of 2 mm grains
+  EXPECT_GT(e.memory_bytes, kMaxMemoryBytes);
+  // The paper's case lies within the limits: 0.6 of 0.25 x 0.25 x 0.1 m^3 in 2 mm grains.
+  const RunEstimate paper = estimate_run(parse_run_config("", "t"));
+  EXPECT_NEAR(paper.grains, 0.6 * 0.25 * 0.25 * 0.1 / (M_PI / 6 * 8e-9), 1.0);
+  EXPECT_NEAR(paper.run_steps, (0.08 + 0.5e-3 + 2e-3) / 5e-6, 1.0);
+  EXPECT_DOUBLE_EQ(paper.bed_steps, 5.0 / 5e-6);
+  // More grains than 32-bit ids: refused even with run.allow_large.
+  EXPECT_THROW(parse_run_config("", "t", {"container.size=[1e308, 1e308]", "run.allow_large=true"}),
+               ConfigError);
+  // The key is written only when set (fingerprints of other runs stay the same) and leaves
+  // the bed-cache key alone.
+  EXPECT_EQ(config_to_toml(parse_run_config("", "t")).find("allow_large"), std::string::npos);
+  const RunConfig allowed = parse_run_config("", "t", {"run.allow_large=true"});
+  EXPECT_EQ(bed_cache_key(allowed), bed_cache_key(parse_run_config("", "t")));
+  EXPECT_NE(config_to_toml(allowed).find("allow_large = true"), std::string::npos);
+}
+
+TEST(Config, MessagesNameUnknownTablesAndNearestKeys) {
+  const auto message = [](const std::string& toml, const std::vector<std::string>& set = {}) {
+    try {
+      parse_run_config(toml, "t.toml", set);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string typo = message("[intruder]\ndepth = 0.05\n");
+  EXPECT_NE(typo.find("unknown table [intruder]"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("did you mean [intruders]?"), std::string::npos) << typo;
+  const std::string key = message("[particles]\ndiamter = 0.002\n");
+  EXPECT_NE(key.find("did you mean diameter?"), std::string::npos) << key;
+  // A key that is no dotted name, and a line break inside a --set value.
+  const std::string dot = message("", {".diameter=1"});
+  EXPECT_NE(dot.find("'.diameter' is not a key"), std::string::npos) << dot;
+  const std::string line = message("", {"particles.diameter=0.002\nparticles.density=2"});
+  EXPECT_NE(line.find("line break"), std::string::npos) << line;
+  // Offending values are echoed cut to 80 characters and their length.
+  const std::string big = message("[particles]\ndiameter = \"" + std::string(10000, 'x') + "\"\n");
+  EXPECT_LT(big.size(), 600u) << big.substr(0, 600);
+  EXPECT_NE(big.find("(10002 bytes)"), std::string::npos) << big.substr(0, 600);
+  const std::string big_key = message("", {std::string(100000, 'k') + ".x=1"});
+  EXPECT_LT(big_key.size(), 600u);
+  // Floats in their shortest round-trip form.
+  const std::string speed = message("", {"intruders.speed=0.06", "run.timestep=1e-300"});
+  EXPECT_EQ(speed.find("0.0599999"), std::string::npos) << speed;
+  // A directory is no config file.
+  const std::string dir = [] {
+    try {
+      load_run_config(INTRUDE_SOURCE_DIR "/examples");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  }();
+  EXPECT_NE(dir.find("is a directory"), std::string::npos) << dir;
 }
 
 TEST(Config, SyntaxErrorNamesTheFileAndLine) {

@@ -47,6 +47,17 @@ TEST_F(SweepFile, ProductExpandsEveryCombination) {
   EXPECT_TRUE(names.count("gap_over_d=1.5,shape=cylinder")) << *names.begin();
 }
 
+TEST_F(SweepFile, ArrayValuesNameCasesInShortestFloats) {
+  const SweepSpec s = parse(R"(base = "base.toml"
+[vary]
+"container.size" = [[0.12, 0.06], [0.1, 0.1]]
+)");
+  const auto cases = expand_sweep(s);
+  ASSERT_EQ(cases.size(), 2u);
+  EXPECT_EQ(cases[0].varied.at("container.size"), "[ 0.12, 0.06 ]");
+  EXPECT_EQ(cases[1].overrides.back(), "container.size=[ 0.1, 0.1 ]");
+}
+
 TEST_F(SweepFile, ZipPairsListsElementwise) {
   const SweepSpec s = parse(R"(base = "base.toml"
 mode = "zip"

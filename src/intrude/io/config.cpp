@@ -5,6 +5,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -27,20 +28,47 @@ bool is_section(std::string_view name) {
   return std::find(s.begin(), s.end(), name) != s.end();
 }
 
-[[noreturn]] void unknown_key(const std::string& key, const std::string& value) {
+// " (did you mean NAME?)" for the nearest of `names`, or "".
+std::string did_you_mean(std::string_view word, const std::vector<std::string>& names) {
+  const std::string near = nearest_word(word, names);
+  return near.empty() ? "" : " (did you mean " + near + "?)";
+}
+
+// An unknown key (or, `table`, a table of the root: an unknown section), with the keys or
+// sections there are and the nearest of them.
+[[noreturn]] void unknown_key(const std::string& key, const std::string& value,
+                              bool table = false) {
   const auto dot = key.rfind('.');
   const std::string section = dot == std::string::npos ? "" : key.substr(0, dot);
   if (is_section(section)) {
     std::string names;
+    std::vector<std::string> list;
     for (const KeyDef& k : config_keys())
-      if (k.section() == section) names += (names.empty() ? "" : ", ") + std::string(k.name());
+      if (k.section() == section) {
+        names += (names.empty() ? "" : ", ") + std::string(k.name());
+        list.emplace_back(k.name());
+      }
     fail(key, value,
-         fmt::format("unknown key; the keys of [{}] are {} (docs/config.md)", section, names));
+         fmt::format("unknown key{}; the keys of [{}] are {} (docs/config.md)",
+                     did_you_mean(key.substr(dot + 1), list), section, names));
   }
   std::string sections;
-  for (std::string_view s : config_sections())
+  std::vector<std::string> list;
+  for (std::string_view s : config_sections()) {
     sections += fmt::format("{}[{}]", sections.empty() ? "" : ", ", s);
-  fail(key, value, "unknown section or key; the sections are " + sections);
+    list.emplace_back(s);
+  }
+  const std::string first = key.substr(0, key.find('.'));
+  const std::string hint = did_you_mean(first, list);
+  if (table)
+    fail(key, value,
+         fmt::format("unknown table [{}]{}; the sections are {}", shorten(key),
+                     hint.empty() ? "" : " (did you mean [" + nearest_word(first, list) + "]?)",
+                     sections));
+  fail(key, value,
+       fmt::format("unknown {}{}; the sections are {}",
+                   dot == std::string::npos ? "section or key" : "section [" + shorten(first) + "]",
+                   hint, sections));
 }
 
 // Every key in the TOML must be in the table, every section a table.
@@ -54,7 +82,7 @@ void check_keys_known(const toml::table& t, const std::string& prefix) {
       check_keys_known(*v.as_table(), key);
       continue;
     }
-    unknown_key(key, describe(v));
+    unknown_key(key, describe(v), prefix.empty() && v.is_table());
   }
 }
 
@@ -157,13 +185,43 @@ RunConfig resolve(const toml::table& given_root, const std::string& base_dir = "
   return c;
 }
 
+// Whether `key` is a dotted name: words of letters, digits, - and _ (a body's key may start
+// with intruders[i].).
+bool key_syntax(const std::string& key) {
+  std::string rest = key;
+  if (rest.starts_with("intruders[")) {
+    const auto close = rest.find("].");
+    if (close == std::string::npos) return false;
+    rest = rest.substr(close + 2);
+  }
+  bool word = false;
+  for (char c : rest) {
+    if (c == '.') {
+      if (!word) return false;
+      word = false;
+    } else if (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-') {
+      word = true;
+    } else {
+      return false;
+    }
+  }
+  return word;
+}
+
 void apply_override(toml::table& root, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw ConfigError("config error: --set " + assignment +
+    throw ConfigError("config error: --set " + shorten(assignment) +
                       ": expected key=value, e.g. --set intruders.gap_over_d=3");
   const std::string key = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
+  if (assignment.find_first_of("\n\r") != std::string::npos)
+    throw ConfigError("config error: --set " + shorten(assignment) +
+                      ": holds a line break; a --set value is one line (key=value)");
+  if (!key_syntax(key))
+    throw ConfigError("config error: --set " + shorten(assignment) + ": '" + shorten(key) +
+                      "' is not a key: give section.key, e.g. --set particles.diameter=0.002 "
+                      "(docs/config.md)");
   if (key.starts_with("intruders[")) {  // a key of one [[intruders]] table: intruders[i].key
     const auto close = key.find("].");
     std::size_t index = 0;
@@ -189,7 +247,7 @@ void apply_override(toml::table& root, const std::string& assignment) {
   const KeyDef* k = find_config_key(key);
   if (!k) {
     if (is_section(key))
-      throw ConfigError("config error: --set " + assignment + ": [" + key +
+      throw ConfigError("config error: --set " + shorten(assignment) + ": [" + key +
                         "] is a section; set one of its keys, e.g. --set " + key + ".KEY=VALUE");
     unknown_key(key, text);
   }
@@ -269,6 +327,9 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
 }
 
 RunConfig load_run_config(const std::string& path, const std::vector<std::string>& overrides) {
+  if (std::filesystem::is_directory(path))
+    throw ConfigError("config error: '" + shorten(path) +
+                      "' is a directory; give a config file, e.g. examples/quick.toml");
   std::ifstream in(path);
   if (!in) throw ConfigError("config error: cannot read config file '" + path + "'");
   std::stringstream s;

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -49,7 +50,52 @@ toml::table parse_toml(const std::string& text, const std::string& source, const
 }
 
 void fail(const std::string& key, const std::string& value, const std::string& allowed) {
-  throw ConfigError(fmt::format("config error: {} = {}: {}", key, value, allowed));
+  throw ConfigError(fmt::format("config error: {} = {}: {}", shorten(key), shorten(value), allowed));
+}
+
+std::string shorten(std::string_view text) {
+  constexpr std::size_t kShown = 80;
+  std::string s;
+  for (std::size_t i = 0; i < text.size() && i < kShown; ++i) {
+    if (text[i] == '\n')
+      s += "\\n";
+    else if (text[i] == '\r')
+      s += "\\r";
+    else
+      s += text[i];
+  }
+  if (text.size() > kShown) {
+    // Cut at a character boundary of UTF-8 text.
+    while (!s.empty() && (static_cast<unsigned char>(s.back()) & 0xC0) == 0x80) s.pop_back();
+    if (!s.empty() && (static_cast<unsigned char>(s.back()) & 0xC0) == 0xC0) s.pop_back();
+    s += fmt::format("\u2026({} bytes)", text.size());
+  }
+  return s;
+}
+
+std::string nearest_word(std::string_view word, const std::vector<std::string>& candidates) {
+  const auto distance = [](std::string_view a, std::string_view b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      std::size_t diag = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        const std::size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        diag = up;
+      }
+    }
+    return row[b.size()];
+  };
+  if (word.size() > 64) return "";
+  std::string best;
+  std::size_t best_d = 3;
+  for (const std::string& c : candidates) {
+    const std::size_t d = distance(word, c);
+    if (d < best_d && d < std::max<std::size_t>(c.size(), 2)) best = c, best_d = d;
+  }
+  return best;
 }
 
 const toml::node* Reader::get(const std::string& key) {

@@ -8,6 +8,8 @@
 #include <functional>
 #include <set>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "intrude/io/config.hpp"
 
@@ -16,8 +18,16 @@ namespace intrude {
 std::string describe(const toml::node& n);
 // toml::parse with a ConfigError "<kind> error: <source>: <what> (line L, column C)".
 toml::table parse_toml(const std::string& text, const std::string& source, const char* kind);
+// Throws ConfigError "config error: KEY = VALUE: ALLOWED", the key and the value shortened
+// (shorten) so that a huge key or value does not make a huge message.
 [[noreturn]] void fail(const std::string& key, const std::string& value,
                        const std::string& allowed);
+// `text` as a message echoes it: up to 80 characters, longer ones cut there and followed by
+// "…(N bytes)"; line breaks shown as \n.
+std::string shorten(std::string_view text);
+// The word of `candidates` nearest to `word` (at most two edits, or `word` plus or minus one
+// trailing 's'), or "" if none is that near: for "did you mean" hints.
+std::string nearest_word(std::string_view word, const std::vector<std::string>& candidates);
 
 class Reader {
  public:

@@ -19,6 +19,11 @@ namespace intrude {
 namespace {
 
 std::string value_text(const toml::node& n) {
+  if (const toml::array* a = n.as_array()) {  // as toml++ writes arrays, floats shortest
+    std::string s = "[ ";
+    for (std::size_t i = 0; i < a->size(); ++i) s += (i ? ", " : "") + value_text((*a)[i]);
+    return s + " ]";
+  }
   std::ostringstream s;
   n.visit([&](const auto& v) {
     if constexpr (toml::is_string<decltype(v)>)
@@ -99,7 +104,8 @@ SweepSpec parse_sweep(const std::string& toml_text, const std::string& source,
   }
   // Every case must be a valid config: check each key and value against the base now.
   std::ifstream base_in(spec.base);
-  if (!base_in) fail("base", "\"" + spec.base + "\"", "cannot be read");
+  if (!base_in || std::filesystem::is_directory(spec.base))
+    fail("base", "\"" + spec.base + "\"", "cannot be read as a config file");
   std::stringstream base_text;
   base_text << base_in.rdbuf();
   for (const SweepCase& c : expand_sweep(spec)) {
@@ -113,6 +119,8 @@ SweepSpec parse_sweep(const std::string& toml_text, const std::string& source,
 }
 
 SweepSpec load_sweep(const std::string& path) {
+  if (std::filesystem::is_directory(path))
+    throw ConfigError("sweep error: '" + path + "' is a directory; give a sweep file");
   std::ifstream in(path);
   if (!in) throw ConfigError("sweep error: cannot read sweep file '" + path + "'");
   std::stringstream s;
