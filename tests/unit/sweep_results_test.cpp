@@ -107,6 +107,19 @@ TEST(SweepResults, CurvesAndCsv) {
   EXPECT_EQ(j.at("intruders.shape=square").at("plateau_from_gap_over_d"), 11.0);
 }
 
+TEST(SweepResults, NoGapBeyondThePlateauStartIsNoPlateau) {
+  std::vector<CaseResult> rows;
+  for (int g : {1, 3, 5})
+    rows.push_back(case_result(make_case(fmt::format("g{}", g), {{"intruders.gap_over_d",
+                                                                  fmt::format("{}", g)}}),
+                               summary(g * 0.004, 0.004, 0.1 * g)));
+  const json all = curves_json(analyze_curves(rows)).at("all");
+  EXPECT_TRUE(all.at("plateau_J").is_null()) << all.dump();
+  EXPECT_TRUE(all.at("peak_over_plateau").is_null()) << all.dump();
+  EXPECT_EQ(all.at("plateau_points"), 0);
+  EXPECT_NE(all.at("plateau_note").get<std::string>().find("no plateau"), std::string::npos);
+}
+
 TEST(SweepResults, OneUnnamedCurveIsAll) {
   const std::vector<CaseResult> rows{
       case_result(make_case("a", {{"intruders.gap_over_d", "1"}}), summary(0.004, 0.004, 0.3))};

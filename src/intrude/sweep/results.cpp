@@ -111,17 +111,23 @@ json curves_json(const std::map<std::string, CurveResult>& curves) {
                         {"seeds", p.seeds},
                         {"W_over_Wstar", p.work / cs.w_star},
                         {"W_over_A_J_per_m2", p.work / c.area}});
-    out[name.empty() ? "all" : name] = {{"W_star_J", cs.w_star},
-                                        {"peak_gap_over_d", cs.peak_gap_over_d},
-                                        {"peak_gap_over_d_uncertainty", cs.peak_uncertainty},
-                                        {"plateau_J", cs.plateau},
-                                        {"plateau_points", cs.plateau_points},
-                                        {"plateau_from_gap_over_d", kPlateauFromGapOverD},
-                                        {"peak_over_plateau", cs.peak_over_plateau},
-                                        {"W_star_over_A_J_per_m2", cs.w_star / c.area},
-                                        {"reference_area_m2", c.area},
-                                        {"seed_peaks_gap_over_d", c.seed_peaks},
-                                        {"points", points}};
+    // No gap beyond the plateau's start: no plateau (null), not a plateau of 0 J.
+    const bool plateau = cs.plateau_points > 0;
+    json& curve = out[name.empty() ? "all" : name];
+    curve = {{"W_star_J", cs.w_star},
+             {"peak_gap_over_d", cs.peak_gap_over_d},
+             {"peak_gap_over_d_uncertainty", cs.peak_uncertainty},
+             {"plateau_J", plateau ? json(cs.plateau) : json(nullptr)},
+             {"plateau_points", cs.plateau_points},
+             {"plateau_from_gap_over_d", kPlateauFromGapOverD},
+             {"peak_over_plateau", plateau ? json(cs.peak_over_plateau) : json(nullptr)},
+             {"W_star_over_A_J_per_m2", cs.w_star / c.area},
+             {"reference_area_m2", c.area},
+             {"seed_peaks_gap_over_d", c.seed_peaks},
+             {"points", points}};
+    if (!plateau)
+      curve["plateau_note"] =
+          fmt::format("no plateau: no gap of this curve lies beyond s/d = {}", kPlateauFromGapOverD);
   }
   return out;
 }
