@@ -304,6 +304,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"[intruders]\nstart_clearance = 1e6\n", "run.allow_large", "steps"},
         BadCase{"[intruders]\nspeed = 1e6\n", "intruders.speed", "half the Verlet skin"},
         BadCase{"[intruders]\nspeed = 200\n", "intruders.speed", "200"},
+        BadCase{"[[intruders]]\nshape = \"sphere\"\nmotion = \"free\"\ndensity = 7800\n"
+                "depth = 0.02\n",
+                "run.duration", "never reach"},
         BadCase{"[bed]\nsettle_check_interval = 1e6\n", "bed.settle_check_interval", "1000000"},
         BadCase{"[particles]\ndiameter = 0.006\n[container]\nsize = [0.12, 0.10]\n"
                 "fill_height = 0.08\n[intruders]\ndepth = 0.05\n[bed]\nwall_margin_over_d = 10\n",

@@ -166,8 +166,6 @@ RunConfig resolve(const toml::table& given_root, const std::string& base_dir = "
     else if (k.derive)
       k.derive(c, given);
   }
-  for (const KeyRelation& r : config_relations())
-    if (!bodies || !r.key.starts_with("intruders.")) r.check(c, given);
   if (bodies) {
     c.bodies = read_body_specs(*bodies->as_array(), base_dir, c.container);
     const double floor_gap = c.container.fill_height - 2.0 * c.particles.largest_diameter();
@@ -182,6 +180,9 @@ RunConfig resolve(const toml::table& given_root, const std::string& base_dir = "
       fail("run.duration", "0",
            "must be > 0 (s) when no [[intruders]] body has a depth at which the run ends");
   }
+  // After the bodies: the estimate of the run (rule of run.allow_large) needs them.
+  for (const KeyRelation& r : config_relations())
+    if (!bodies || !r.key.starts_with("intruders.")) r.check(c, given);
   return c;
 }
 

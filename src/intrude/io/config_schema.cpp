@@ -621,9 +621,15 @@ const KeyRelation kRelations[] = {
     {"run.allow_large",
      "false: a run estimated at more than 2e7 grains, 16 GiB of memory or 1e9 steps (bed "
      "preparation and intrusion together) is refused, the estimate in the message; more than "
-     "2^32 - 1 grains are refused always",
+     "2^32 - 1 grains are refused always, and so is a run of [[intruders]] without "
+     "run.duration unless a body with a depth moves down at a constant velocity",
      [](const RunConfig& c, const GivenKeys&) {
        const RunEstimate e = estimate_run(c);
+       if (!c.bodies.empty() && e.run_steps == 0.0)
+         fail("run.duration", "0",
+              "must be > 0 (s) unless a body with a depth moves down at a constant velocity: "
+              "a free, servo, table or segmented body may never reach its depth, and the run "
+              "would not end");
        const double steps = e.bed_steps + e.run_steps;
        const bool ids = !(e.grains < kMaxGrainIds);
        std::string over;
