@@ -1,6 +1,6 @@
 // Runaway states: a grain or body that is not finite or has left its container stops the run
-// (intrusion, bodies, `intrude simulate`) with an error naming the time, the step and the
-// first grain by id; the check reads the state and changes nothing.
+// (intrusion and bodies every checkpoint_every steps, `intrude simulate` at its output rows)
+// with an error naming the time, the step and the first grain by id.
 #include "intrude/scene/runaway.hpp"
 
 #include <gtest/gtest.h>
@@ -67,16 +67,19 @@ TEST(Runaway, NamesTheFirstGrainById) {
   const std::string out = runaway_grain(q, box);
   EXPECT_NE(out.find("grain 0 at (0.5, 0, 0) m"), std::string::npos) << out;
   EXPECT_NE(out.find("outside the container"), std::string::npos) << out;
+  // A velocity alone is not looked at (the next drift makes the position so).
   q.velocity[0].x = std::numeric_limits<double>::infinity();
-  EXPECT_NE(runaway_grain(q).find("grain 0"), std::string::npos);
+  EXPECT_EQ(runaway_grain(q), "");
+  q.position[0].y = kNan;
+  EXPECT_NE(runaway_grain(q).find("moving at (inf, 0, 0) m/s"), std::string::npos);
 }
 
-TEST(Runaway, IntrusionStopsAtTheFirstRowAndNamesTimeStepAndGrain) {
+TEST(Runaway, IntrusionStopsAtTheFirstCheckAndNamesTimeStepAndGrain) {
   const RunConfig cfg = parse_run_config(kTiny, "tiny");
   World w = layer(cfg);
   const Rods rods = add_rods(w, cfg);
   w.particles.velocity[slot_of(w, 7)] = {0.0, kNan, 0.0};
-  const std::string msg = message_of([&] { run_intrusion(w, cfg, rods, 0.006, {}); });
+  const std::string msg = message_of([&] { run_intrusion(w, cfg, rods, 0.006, {}, {}, 10); });
   EXPECT_NE(msg.find("the intrusion ran away at t = 5e-05 s (step 10): grain 7 at"),
             std::string::npos)
       << msg;
@@ -86,7 +89,7 @@ TEST(Runaway, IntrusionStopsAtTheFirstRowAndNamesTimeStepAndGrain) {
   World w2 = layer(cfg);
   const Rods rods2 = add_rods(w2, cfg);
   w2.particles.position[slot_of(w2, 3)].x = 1.0;
-  const std::string out = message_of([&] { run_intrusion(w2, cfg, rods2, 0.006, {}); });
+  const std::string out = message_of([&] { run_intrusion(w2, cfg, rods2, 0.006, {}, {}, 10); });
   EXPECT_NE(out.find("grain 3 at ("), std::string::npos) << out;
   EXPECT_NE(out.find("(outside the container)"), std::string::npos) << out;
 }
@@ -100,7 +103,7 @@ TEST(Runaway, BodiesStopAndNameTheGrain) {
   World w = layer(cfg);
   const PlacedBodies placed = add_bodies(w, cfg, 0.006);
   w.particles.position[slot_of(w, 2)].z = kNan;
-  const std::string msg = message_of([&] { run_bodies(w, cfg, placed, 0.006, {}); });
+  const std::string msg = message_of([&] { run_bodies(w, cfg, placed, 0.006, {}, {}, {}, 10); });
   EXPECT_NE(msg.find("the run of the bodies ran away at t = 5e-05 s (step 10): grain 2 at"),
             std::string::npos)
       << msg;

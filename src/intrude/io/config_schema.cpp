@@ -580,18 +580,18 @@ const KeyRelation kRelations[] = {
                           c.bed.max_settle_time));
      }},
     {"bed.wall_margin_over_d",
-     "leaves grains to measure: 2 × wall_margin_over_d × d < each side of container.size and "
-     "container.fill_height",
+     "leaves grains to measure: 2 × wall_margin_over_d × d < each side of container.size, and "
+     "wall_margin_over_d × d < container.fill_height",
      [](const RunConfig& c, const GivenKeys&) {
-       const double span = 2.0 * c.bed.wall_margin_over_d * c.particles.mean_diameter();
-       const double room =
-           std::min({c.container.size_x, c.container.size_y, c.container.fill_height});
-       if (!(span < room))
+       const double margin = c.bed.wall_margin_over_d * c.particles.mean_diameter();
+       const double side = std::min(c.container.size_x, c.container.size_y);
+       if (!(2.0 * margin < side) || !(margin < c.container.fill_height))
          fail("bed.wall_margin_over_d", num(c.bed.wall_margin_over_d),
-              fmt::format("leaves no grains to measure the packing fraction on: twice the margin "
-                          "from the walls and the surface is {} m, not less than the smallest of "
-                          "container.size and container.fill_height ({} m)",
-                          span, room));
+              fmt::format("leaves no grains to measure the packing fraction and the surface on: "
+                          "the margin of {} m from the walls, the floor and the surface must be "
+                          "less than half the smaller side of container.size ({} m) and less "
+                          "than container.fill_height ({} m)",
+                          margin, side, c.container.fill_height));
      }},
     {"intruders.speed",
      "× run.timestep <= half the Verlet skin (run.skin_over_d × the smallest diameter / 2)",

@@ -276,8 +276,10 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
     // finish the step first.
     world.step(false);
     ++step;
+    bool finite_force = true;
     for (std::size_t k = 0; k < nb; ++k) {
       const Body& b = world.bodies[placed.body[k]];
+      finite_force &= std::isfinite(b.force.x + b.force.y + b.force.z);
       // Trapezoid of the power over the step: the mean force times the reference's move and
       // the mean torque times the turn.
       const Vec3 mean_f = 0.5 * (prev[k].force + b.force);
@@ -304,8 +306,9 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
     const bool last = done || step == max_steps;
     const bool row = step % every == 0 || last;
     const bool checkpoint_now = checkpoint && !last && step % checkpoint_every == 0;
-    // At each row and before each checkpoint: no checkpoint holds a state that fails it.
-    if (row || checkpoint_now)
+    // Every checkpoint_every steps (before a checkpoint: none holds a state that fails it), at
+    // the end, and at once when a body's force is not finite (finite_force).
+    if (step % checkpoint_every == 0 || last || !finite_force)
       check_runaway(world, bounds, "the run of the bodies", world.time() - t0, step, advice);
     if (row)
       for (std::size_t k = 0; k < nb; ++k) res.bodies[k].samples.push_back(prev[k]);

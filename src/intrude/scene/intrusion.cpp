@@ -112,8 +112,9 @@ IntrusionResult run_intrusion(World& world, const RunConfig& cfg, const Rods& ro
     st.peak_force = std::max(st.peak_force, cur.fz_total);
     const bool row = st.step % every == 0 || st.step == st.steps;
     const bool checkpoint_now = checkpoint && st.step % checkpoint_every == 0 && st.step < st.steps;
-    // At each row and before each checkpoint: no checkpoint holds a state that fails it.
-    if (row || checkpoint_now)
+    // Every checkpoint_every steps (before a checkpoint: none holds a state that fails it), at
+    // the end, and at once when the rods' force is not finite.
+    if (st.step % checkpoint_every == 0 || st.step == st.steps || !std::isfinite(cur.fz_total))
       check_runaway(world, bounds, "the intrusion", cur.time, st.step, advice);
     if (row) res.samples.push_back(cur);
     // Snapshots at the first step reaching each requested depth (stateless: resumes cleanly).

@@ -30,14 +30,15 @@ GrainBounds container_bounds(const ContainerSpec& box, double margin, const Worl
 }
 
 std::string runaway_grain(const Particles& p, const GrainBounds& bounds) {
-  // The comparisons are false for NaN: a NaN coordinate is outside any bounds. Velocities
-  // v - v are 0 when finite and NaN otherwise.
+  // Positions alone (a velocity that is not finite makes the position so at the next drift);
+  // the comparisons are false for NaN, so a NaN coordinate is outside any bounds. Without
+  // branches: the pass costs a few instructions per grain.
   bool bad = false;
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& x = p.position[i];
-    const Vec3& v = p.velocity[i];
-    bad |= !inside(x, bounds) | !((v.x - v.x) + (v.y - v.y) + (v.z - v.z) == 0.0);
+    bad |= !((x.x >= bounds.lo.x) & (x.x <= bounds.hi.x) & (x.y >= bounds.lo.y) &
+             (x.y <= bounds.hi.y) & (x.z >= bounds.lo.z) & (x.z <= bounds.hi.z));
   }
   if (!bad) return "";
   std::size_t first = n;

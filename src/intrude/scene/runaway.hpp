@@ -1,4 +1,4 @@
-// Runaway states: a cheap check, made by the runs at their output rows, that every grain is
+// Runaway states: a cheap check, made by the runs every so many steps, that every grain is
 // finite and inside its container, and that the bodies' state is finite; a run that fails it
 // stops with a RunawayError naming the time, the step and the first grain (by id) or body.
 #pragma once
@@ -29,9 +29,10 @@ struct GrainBounds {
 // largest diameter) of its walls and floor; along periodic axes of `world`, none.
 GrainBounds container_bounds(const ContainerSpec& box, double margin, const World& world);
 
-// "grain ID at (x, y, z) m moving at (vx, vy, vz) m/s": the grain of smallest id whose
-// position or velocity is not finite or whose centre is outside `bounds`; "" if every grain
-// is well. One pass over the positions and velocities when all is well.
+// "grain ID at (x, y, z) m moving at (vx, vy, vz) m/s": when a grain's position is not finite
+// or outside `bounds`, the grain of smallest id whose position or velocity is so; "" if every
+// position is well. One pass over the positions when all is well (a velocity that is not
+// finite makes the position so at the next drift).
 std::string runaway_grain(const Particles& p, const GrainBounds& bounds = {});
 // "body NAME at (x, y, z) m ...": the first body whose position, velocity, angular velocity,
 // force or torque is not finite; "" if none.
