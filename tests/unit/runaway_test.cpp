@@ -110,6 +110,24 @@ TEST(Runaway, BodiesStopAndNameTheGrain) {
   EXPECT_NE(msg.find("bodies.checkpoint"), std::string::npos) << msg;
 }
 
+TEST(Runaway, BedPreparationStopsAtASettlingCheck) {
+  const RunConfig cfg = parse_run_config(kTiny, "tiny");
+  World w = layer(cfg);  // as if loaded from a bed checkpoint, in the pour
+  w.particles.position[slot_of(w, 5)].z = kNan;
+  BedResume resume;
+  bool checkpointed = false;
+  const std::string msg = message_of([&] {
+    prepare_bed(w, cfg, {}, [&](const World&, const BedResume&) { checkpointed = true; },
+                &resume);
+  });
+  EXPECT_NE(msg.find("the bed preparation (phase pour) ran away at t = 0.002 s (step 400): "
+                     "grain 5 at"),
+            std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("resumes from it"), std::string::npos) << msg;
+  EXPECT_FALSE(checkpointed);  // the state that failed is not checkpointed
+}
+
 TEST(Runaway, SceneStopsAtAnOutputRow) {
   Scene sc = load_scene(INTRUDE_SOURCE_DIR "/examples/verify/head_on_particles.toml");
   sc.world.particles.velocity[1].x = kNan;
