@@ -9,6 +9,7 @@
 
 #include "intrude/boundary/tessellate.hpp"
 #include "intrude/scene/measure.hpp"
+#include "intrude/scene/runaway.hpp"
 
 namespace intrude {
 
@@ -261,6 +262,9 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
       cfg.run.duration > 0.0 ? static_cast<std::uint64_t>(std::ceil(cfg.run.duration / dt - 1e-9))
                              : std::numeric_limits<std::uint64_t>::max();
   const auto every = static_cast<std::uint64_t>(cfg.run.output_every);
+  const GrainBounds bounds =
+      container_bounds(cfg.container, cfg.particles.largest_diameter(), world);
+  const std::string advice = checkpoint_advice("bodies.checkpoint");
   const std::size_t lead = 0;  // the snapshot depths follow the first body
   auto last_report = Clock::now();
   std::uint64_t step = st.step;
@@ -272,8 +276,10 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
     // finish the step first.
     world.step(false);
     ++step;
+    bool finite_force = true;
     for (std::size_t k = 0; k < nb; ++k) {
       const Body& b = world.bodies[placed.body[k]];
+      finite_force &= std::isfinite(b.force.x + b.force.y + b.force.z);
       // Trapezoid of the power over the step: the mean force times the reference's move and
       // the mean torque times the turn.
       const Vec3 mean_f = 0.5 * (prev[k].force + b.force);
@@ -298,9 +304,15 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
       prev[k] = cur;
     }
     const bool last = done || step == max_steps;
-    if (step % every == 0 || last)
+    const bool row = step % every == 0 || last;
+    const bool checkpoint_now = checkpoint && !last && step % checkpoint_every == 0;
+    // Every checkpoint_every steps (before a checkpoint: none holds a state that fails it), at
+    // the end, and at once when a body's force is not finite (finite_force).
+    if (step % checkpoint_every == 0 || last || !finite_force)
+      check_runaway(world, bounds, "the run of the bodies", world.time() - t0, step, advice);
+    if (row)
       for (std::size_t k = 0; k < nb; ++k) res.bodies[k].samples.push_back(prev[k]);
-    if (checkpoint && !last && step % checkpoint_every == 0) {
+    if (checkpoint_now) {
       world.finish_step();
       BodiesResume now{st, res.bodies, prev, placed};
       now.state.step = step;
