@@ -130,8 +130,10 @@ def case_alpha(case):
 
     az, az_err = slope(fz[keep])
     axm, ax_err = slope(-fx[keep])
-    return {"beta_deg": round(math.degrees(beta), 6), "gamma_deg": round(math.degrees(gamma), 6),
-            "seed": cfg["bed"]["seed"], "speed_m_s": speed, "alpha_z_N_m3": az,
+    # The sweep file holds six digits: angles to 0.001 degree, speeds to four digits.
+    return {"beta_deg": round(math.degrees(beta), 3) + 0.0,
+            "gamma_deg": round(math.degrees(gamma), 3) + 0.0,
+            "seed": cfg["bed"]["seed"], "speed_m_s": float(f"{speed:.4g}"), "alpha_z_N_m3": az,
             "alpha_z_err_N_m3": az_err, "alpha_x_N_m3": axm, "alpha_x_err_N_m3": ax_err,
             "samples": n, "centre_depth_min_m": float(zc[keep].min()),
             "centre_depth_max_m": float(zc[keep].max()), "case": case.name}
