@@ -44,7 +44,8 @@ function(intrude_module name)
 endfunction()
 
 intrude_module(core SOURCES src/intrude/core/particles.cpp src/intrude/core/material.cpp
-               DEPS OpenMP::OpenMP_CXX)
+               src/intrude/core/atomic_file.cpp
+               DEPS OpenMP::OpenMP_CXX ZLIB::ZLIB)
 intrude_module(neighbor SOURCES src/intrude/neighbor/cell_grid.cpp src/intrude/neighbor/counting_sort.cpp src/intrude/neighbor/pair_list.cpp
                src/intrude/neighbor/periodic_images.cpp
                DEPS intrude_core)

@@ -10,8 +10,14 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
+#include <fstream>
 #include <set>
+
+#include "intrude/core/atomic_file.hpp"
+#include "intrude/io/config.hpp"
+#include "intrude/sweep/results.hpp"
 
 namespace intrude::app {
 
@@ -127,7 +133,35 @@ class PoolReport {
 
 }  // namespace
 
-bool finished(const CaseState& c) { return fs::exists(c.dir / "summary.json"); }
+std::string summary_problem(const CaseState& c) {
+  const fs::path path = c.dir / "summary.json";
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return "missing";
+  try {
+    std::ifstream in(path);
+    const nlohmann::json s = nlohmann::json::parse(in);
+    const CaseResult r = case_result(c.spec, s);
+    if (!std::isfinite(r.work) || !std::isfinite(r.gap_over_d) || !std::isfinite(r.area) ||
+        !std::isfinite(r.wall_time) || r.particles == 0)
+      return "a value of its sweep.csv row is not finite";
+    if (without_run_environment(s.at("config")) != c.simulated)
+      return "it is the summary of another config";
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool finished(const CaseState& c) {
+  const std::string why = summary_problem(c);
+  if (why.empty()) return true;
+  if (why == "missing") return false;
+  const fs::path path = c.dir / "summary.json", aside = set_aside(path);
+  fmt::print(stderr, "sweep: case {}: {} is unusable ({}); {}; the case runs again\n", c.spec.name,
+             path.string(), why,
+             aside.empty() ? "it could not be set aside" : "set aside as " + aside.string());
+  return false;
+}
 
 // SIGINT and SIGTERM set g_stop. Without SA_RESTART, so that waitpid returns EINTR and the
 // running cases are stopped at once (std::signal restarts waitpid, and a SIGTERM would wait

@@ -24,7 +24,13 @@ struct CaseState {
   bool done = false, failed = false;
 };
 
-// A case is finished when its summary.json exists (written last and atomically).
+// Empty when the case's summary.json holds what the collection needs: it parses, has the
+// fields of its sweep.csv row, all finite, and belongs to the case's config; else what is wrong
+// ("missing" when there is none).
+std::string summary_problem(const CaseState& c);
+// A case is finished when its summary.json (written last and atomically) validates. One that
+// exists and does not is reported by path and reason and set aside (renamed), so that the case
+// runs again.
 bool finished(const CaseState& c);
 
 // How the cases are run: `slots` child runs at a time with `per_case` threads each.

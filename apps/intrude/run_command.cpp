@@ -45,19 +45,57 @@ class Throttle {
   std::chrono::steady_clock::time_point last_;
 };
 
-// Reads a checkpoint with `read` if `path` exists; a file that cannot be read is reported and
-// ignored. Returns whether it was resumed.
+// Tells what became of a file that failed verification: set aside under a new name (never
+// deleted), or left in place if even that failed.
+void report_bad_file(const BadFile& e, const std::string& what, const std::string& then) {
+  const fs::path aside = set_aside(e.path);
+  fmt::print(stderr, "intrude: {} {} is unusable: {}; {}; {}\n", what, e.path.string(), e.reason,
+             aside.empty() ? "it could not be set aside" : "set aside as " + aside.string(), then);
+}
+
+// Reads a checkpoint (sealed) with `read` if `path` exists and checks its grains against the
+// config; a file that fails is reported and set aside, and the run starts over. Returns
+// whether it was resumed.
 template <class Read>
-bool try_resume(const fs::path& path, Read&& read) {
+bool try_resume(const fs::path& path, const RunConfig& cfg, const World& world, Read&& read) {
   if (!fs::exists(path)) return false;
+  bool resumed = false;
   try {
-    std::ifstream in(path, std::ios::binary);
-    return read(in);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "intrude: ignoring checkpoint {} ({})\n", path.string(), e.what());
+    read_sealed(path, [&](std::istream& in) {
+      std::size_t recorded = 0;
+      resumed = read(in, recorded);
+      if (resumed) check_grains(world, cfg, recorded);
+      return resumed;
+    });
+  } catch (const BadFile& e) {
+    report_bad_file(e, "checkpoint", "starting from the beginning");
     return false;
   }
+  return resumed;
 }
+
+// Writes a checkpoint (sealed). A failure (full disk, ...) is a warning, the first time for
+// each file: the run goes on, and the last good checkpoint, if any, stays in place.
+class CheckpointWriter {
+ public:
+  explicit CheckpointWriter(fs::path path) : path_(std::move(path)) {}
+  void operator()(const std::function<void(std::ostream&)>& fill) {
+    try {
+      write_sealed(path_, fill);
+    } catch (const std::exception& e) {
+      if (warned_) return;
+      warned_ = true;
+      fmt::print(stderr,
+                 "intrude: warning: checkpoint {} not written ({}); the run goes on (further "
+                 "failures of this file are not reported)\n",
+                 path_.string(), e.what());
+    }
+  }
+
+ private:
+  fs::path path_;
+  bool warned_ = false;
+};
 
 // Prepares a bed, resuming from `partial` if it holds a checkpoint of the same config, and
 // writing one there every run.checkpoint_interval seconds.
@@ -65,34 +103,60 @@ BedStats prepare_resumable(const RunConfig& cfg, World& world, const fs::path& p
                            ProgressPrinter& progress) {
   const std::string fp = run_fingerprint(cfg);
   BedResume resume;
-  const bool resumed = try_resume(
-      partial, [&](std::istream& in) { return read_bed_checkpoint(in, fp, world, resume); });
+  const bool resumed = try_resume(partial, cfg, world, [&](std::istream& in, std::size_t& n) {
+    const bool ok = read_bed_checkpoint(in, fp, world, resume);
+    n = world.particles.size();
+    return ok;
+  });
   if (resumed)
     fmt::print(stderr, "intrude: resuming the bed preparation from {} (t = {:.4f} s)\n",
                partial.string(), world.time());
-  else if (fs::exists(partial))
+  else
     world = make_container(cfg);
   Throttle throttle(cfg.run.checkpoint_interval);
+  CheckpointWriter write(partial);
   const BedStats stats = prepare_bed(
       world, cfg, [&](const Progress& p) { progress(p); },
       [&](const World& w, const BedResume& r) {
-        if (!throttle.due()) return;
-        write_atomically(
-            partial, [&](std::ostream& o) { write_bed_checkpoint(o, fp, w, r); }, true);
+        if (throttle.due()) write([&](std::ostream& o) { write_bed_checkpoint(o, fp, w, r); });
       },
       resumed ? &resume : nullptr);
   progress.finish();
   return stats;
 }
 
+// Removes what writes of killed processes left: <file>.tmp.<pid> in `dir`, whose `prefix` is
+// given (the caller holds the lock that keeps other writers out).
+void remove_leftovers(const fs::path& dir, const std::string& prefix = "") {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const auto at = name.rfind(".tmp.");
+    if (at == std::string::npos || !name.starts_with(prefix) || at + 5 == name.size() ||
+        name.find_first_not_of("0123456789", at + 5) != std::string::npos)
+      continue;
+    fs::remove(e.path(), ec);
+  }
+}
+
 // Settled bed: from the cache when a bed with the same parameters exists, else prepared (and
-// cached). Returns whether it came from the cache.
+// cached). Returns whether it came from the cache. The cache entry is locked meanwhile: a
+// second run needing the same bed waits for it, then loads it.
 bool settled_bed(const RunConfig& cfg, World& world, BedStats& stats, ProgressPrinter& progress,
                  const fs::path& out) {
   const BedCacheEntry entry = bed_cache_entry(cfg);
+  FileLock lock;
+  if (cfg.bed.cache) fs::create_directories(entry.lock.parent_path());
+  if (cfg.bed.cache && !lock.try_lock(entry.lock)) {
+    fmt::print(stderr, "intrude: waiting for the bed {} that another intrude run (PID {}) is "
+               "preparing\n", entry.bed.string(), lock_holder(entry.lock));
+    lock.lock(entry.lock);
+  }
+  if (cfg.bed.cache) remove_leftovers(entry.bed.parent_path(), entry.bed.stem().string() + ".");
   if (cfg.bed.cache && bed_cache_has(entry)) {
     try {
-      stats = load_cached_bed(entry, world);
+      stats = load_cached_bed(entry, cfg, world);
       // Measurements are cheap and depend on settings outside the cache key: redo them.
       const BedMeasurement fresh =
           measure_bed(world.particles, cfg.container, cfg.particles.mean_diameter(),
@@ -100,9 +164,10 @@ bool settled_bed(const RunConfig& cfg, World& world, BedStats& stats, ProgressPr
       stats.packing_fraction = fresh.packing_fraction;
       stats.surface_height = fresh.surface_height;
       return true;
-    } catch (const std::exception& e) {
-      fmt::print(stderr, "intrude: cached bed {} unreadable ({}); preparing a new one\n",
-                 entry.bed.string(), e.what());
+    } catch (const BadFile& e) {
+      report_bad_file(e, "cached bed", "preparing a new one");
+      if (e.path != entry.bed) set_aside(entry.bed);  // an entry is its two files
+      if (e.path != entry.meta) set_aside(entry.meta);
       world = make_container(cfg);
     }
   }
@@ -114,15 +179,31 @@ bool settled_bed(const RunConfig& cfg, World& world, BedStats& stats, ProgressPr
   return false;
 }
 
-fs::path output_directory(const RunOptions& o) {
+// The output directory, made and locked for this run, once every place the run writes to
+// (it, and bed.cache_dir when beds are cached) has been found writable: a run that would fail
+// to write its results or its bed stops now, with nothing written (a config error), not after
+// hours of bed preparation. A second run on the same directory is refused.
+fs::path output_directory(const RunOptions& o, const RunConfig& cfg, FileLock& lock) {
   const fs::path out =
       o.out.empty() ? fs::path("runs") / fs::path(o.config).stem() : fs::path(o.out);
-  // Fail now, not after hours of bed preparation, if the output directory cannot be made.
+  if (cfg.bed.cache) {
+    const fs::path cache = bed_cache_directory(cfg.bed.cache_dir);
+    if (const std::string why = writable_directory_problem(cache); !why.empty())
+      throw ConfigError("config error: the bed cache directory '" + cache.string() + "' " + why +
+                        " (bed.cache_dir; or bed.cache = false)");
+  }
+  if (const std::string why = writable_directory_problem(out); !why.empty())
+    throw ConfigError("the output directory '" + out.string() + "' " + why);
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec || !fs::is_directory(out))
-    throw std::runtime_error("cannot create the output directory '" + out.string() + "'" +
-                             (ec ? ": " + ec.message() : ""));
+    throw ConfigError("cannot create the output directory '" + out.string() + "'" +
+                      (ec ? ": " + ec.message() : ""));
+  if (!lock.try_lock(out / ".lock"))
+    throw ConfigError("the output directory '" + out.string() +
+                      "' is in use by another intrude run (PID " + lock_holder(out / ".lock") +
+                      "); wait for it to end or choose another --out");
+  for (const char* sub : {"", "snapshots", "bodies"}) remove_leftovers(out / sub);
   return out;
 }
 
@@ -190,11 +271,14 @@ int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, b
   CheckpointedBed bed;
   BodiesResume resume;
   PlacedBodies placed;
-  const bool resumed = try_resume(ckpt, [&](std::istream& in) {
+  const bool resumed = try_resume(ckpt, cfg, world, [&](std::istream& in, std::size_t& n) {
     if (!read_bodies_checkpoint(in, fp, resume, bed)) return false;
+    if (resume.bodies.size() != cfg.bodies.size())
+      throw std::runtime_error("checkpoint is corrupt (body count)");
     placed =
         add_bodies(world, cfg, bed.stats.surface_height, &resume.placed, resume.state.start_time);
     world.load(in);
+    n = bed.stats.particles;
     return true;
   });
   if (resumed) {
@@ -214,6 +298,7 @@ int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, b
   }
   warn_about_packing(cfg, bed.stats);
   Throttle throttle(cfg.run.checkpoint_interval);
+  CheckpointWriter write(ckpt);
   const BodiesResult res = run_bodies(
       world, cfg, placed, bed.stats.surface_height, [&](const Progress& p) { progress(p); },
       [&](const World& w, double depth, const std::string& label) {
@@ -222,9 +307,8 @@ int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, b
         save_bodies_surface(snapshot_dir, w, placed, label);
       },
       [&](const World& w, const BodiesResume& now) {
-        if (!throttle.due()) return;
-        write_atomically(
-            ckpt, [&](std::ostream& os) { write_bodies_checkpoint(os, fp, w, now, bed); }, true);
+        if (throttle.due())
+          write([&](std::ostream& os) { write_bodies_checkpoint(os, fp, w, now, bed); });
       },
       100, resumed ? &resume : nullptr);
   progress.finish();
@@ -245,7 +329,8 @@ int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, b
 
 int run_command(const RunOptions& o) {
   const RunConfig cfg = load_run_config(o.config, o.overrides);  // validated before any output
-  const fs::path out = output_directory(o);
+  FileLock out_lock;  // held to the end of the run
+  const fs::path out = output_directory(o, cfg, out_lock);
   if (cfg.run.threads > 0) omp_set_num_threads(cfg.run.threads);
   const int threads = omp_get_max_threads();
   if (!cfg.bodies.empty()) return run_bodies_command(cfg, out, threads, o.quiet);
@@ -261,10 +346,13 @@ int run_command(const RunOptions& o) {
   Rods rods;
   IntrusionResume resume;
   CheckpointedBed bed;
-  const bool resumed = try_resume(intrusion_ckpt, [&](std::istream& in) {
-    rods = add_rods(world, cfg);
-    return read_intrusion_checkpoint(in, fp, world, resume, bed);
-  });
+  const bool resumed =
+      try_resume(intrusion_ckpt, cfg, world, [&](std::istream& in, std::size_t& n) {
+        rods = add_rods(world, cfg);
+        const bool ok = read_intrusion_checkpoint(in, fp, world, resume, bed);
+        n = bed.stats.particles;
+        return ok;
+      });
   if (resumed) {
     fmt::print(stderr, "intrude: resuming the intrusion from {} (depth {:.2f} mm)\n",
                intrusion_ckpt.string(), resume.state.prev.depth * 1e3);
@@ -278,14 +366,12 @@ int run_command(const RunOptions& o) {
   warn_about_packing(cfg, bed.stats);
 
   Throttle throttle(cfg.run.checkpoint_interval);
+  CheckpointWriter write(intrusion_ckpt);
   const IntrusionResult res = run_intrusion(
       world, cfg, rods, bed.stats.surface_height, [&](const Progress& p) { progress(p); },
       [&](const World& w, const IntrusionState& st, const std::vector<ForceSample>& samples) {
-        if (!throttle.due()) return;
-        write_atomically(
-            intrusion_ckpt,
-            [&](std::ostream& os) { write_intrusion_checkpoint(os, fp, w, st, samples, bed); },
-            true);
+        if (throttle.due())
+          write([&](std::ostream& os) { write_intrusion_checkpoint(os, fp, w, st, samples, bed); });
       },
       100, resumed ? &resume : nullptr,
       [&](const World& w, double depth) {

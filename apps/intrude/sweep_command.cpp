@@ -52,15 +52,9 @@ bool reuse_case(CaseState& c, const std::vector<std::string>& others, bool quiet
     const fs::path cases = fs::path(other) / "cases";
     if (!fs::exists(cases)) continue;
     for (const auto& e : fs::directory_iterator(cases)) {
-      const fs::path summary = e.path() / "summary.json";
-      if (!fs::exists(summary)) continue;
-      json s;
-      try {
-        s = read_json(summary);
-      } catch (const std::exception&) {
-        continue;
-      }
-      if (!s.contains("config") || without_run_environment(s["config"]) != c.simulated) continue;
+      CaseState there = c;  // the same simulation, finished in the other sweep
+      there.dir = e.path();
+      if (!summary_problem(there).empty()) continue;
       // Per process: MPI ranks may reuse the same case at the same time.
       const fs::path tmp = c.dir.string() + ".reuse." + std::to_string(getpid());
       fs::remove_all(tmp);
@@ -109,11 +103,15 @@ struct Ranks {
   bool mpi = false;  // MPI was initialised (and must be finalised)
 };
 
+bool under_mpi_launcher() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
+}
+
 // MPI only under a launcher: a plain `intrude sweep` must not depend on an MPI runtime.
 Ranks start_ranks() {
   Ranks r;
 #ifdef INTRUDE_HAVE_MPI
-  if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK")) {
+  if (under_mpi_launcher()) {
     r.mpi = true;
     MPI_Init(nullptr, nullptr);
     MPI_Comm_rank(MPI_COMM_WORLD, &r.rank);
@@ -189,8 +187,15 @@ std::optional<int> finish_ranks(const Ranks& r, std::vector<CaseState>& cases, b
 std::size_t collect(const SweepOptions& o, const SweepSpec& spec,
                     const std::vector<CaseState>& cases, const fs::path& out) {
   std::vector<CaseResult> rows;
-  for (const auto& c : cases)
-    if (c.done) rows.push_back(case_result(c.spec, read_json(c.dir / "summary.json")));
+  for (const auto& c : cases) {
+    if (!c.done) continue;
+    try {  // validated by finished(); read again here
+      rows.push_back(case_result(c.spec, read_json(c.dir / "summary.json")));
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "sweep: case {} left out: {}: {}\n", c.spec.name,
+                 (c.dir / "summary.json").string(), e.what());
+    }
+  }
   const std::map<std::string, CurveResult> curves = analyze_curves(rows);
   write_text_atomically(out / "sweep.csv", sweep_csv(spec.keys, rows, curves));
   const json sj = {
@@ -223,6 +228,13 @@ int sweep_command(const SweepOptions& o) {
   const fs::path out =
       o.out.empty() ? fs::path("runs") / fs::path(o.sweep).stem() : fs::path(o.out);
   fs::create_directories(out / "cases");
+  // One sweep at a time in a directory (the ranks of one MPI sweep share it; --collect only
+  // reads and writes the tables).
+  FileLock lock;
+  if (!o.collect_only && !under_mpi_launcher() && !lock.try_lock(out / ".lock"))
+    throw ConfigError("the sweep directory '" + out.string() +
+                      "' is in use by another intrude sweep (PID " + lock_holder(out / ".lock") +
+                      "); wait for it to end or choose another --out");
   const int budget = spec.threads > 0 ? spec.threads : omp_get_num_procs();
   Pool pool;
   pool.base = spec.base;

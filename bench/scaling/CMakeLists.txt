@@ -1,2 +1,2 @@
 add_executable(intrude_scaling scaling.cpp)
-target_link_libraries(intrude_scaling PRIVATE intrude_io CLI11::CLI11)
+target_link_libraries(intrude_scaling PRIVATE intrude_run CLI11::CLI11)

@@ -22,6 +22,7 @@
 
 #include "intrude/io/config.hpp"
 #include "intrude/io/files.hpp"
+#include "intrude/run/outputs.hpp"
 #include "intrude/scene/intrusion.hpp"
 
 namespace fs = std::filesystem;
@@ -65,17 +66,15 @@ int main(int argc, char** argv) {
   if (threads > 0) omp_set_num_threads(threads);
 
   const RunConfig cfg = load_run_config(config);
-  const fs::path bed_file = bed_cache_directory(cfg.bed.cache_dir) / (bed_cache_key(cfg) + ".bed");
-  if (!fs::exists(bed_file)) {
+  const BedCacheEntry entry = bed_cache_entry(cfg);
+  const fs::path bed_file = entry.bed;
+  if (!bed_cache_has(entry)) {
     fmt::print(stderr, "no cached bed {} for {}: run `intrude run {}` first\n", bed_file.string(),
                config, config);
     return 2;
   }
   World bed = make_container(cfg);
-  {
-    std::ifstream in(bed_file, std::ios::binary);
-    bed.load(in);
-  }
+  load_cached_bed(entry, cfg, bed);
   const double lx = cfg.container.size_x, ly = cfg.container.size_y;
   fmt::print(
       "bed {} ({} grains, {:.3g} x {:.3g} m), {} threads, {} steps per layout after {} warm-up\n",

@@ -328,10 +328,12 @@ TEST(RunOutputs, BedCacheEntryStoresAndLoads) {
   EXPECT_FALSE(bed_cache_has(e));
   const World a = poured(cfg, 20);
   fs::create_directories(dir);
-  store_cached_bed(e, cfg, a, some_bed_stats());
+  BedStats stats = some_bed_stats();
+  stats.particles = a.particles.size();  // the record must match the bed
+  store_cached_bed(e, cfg, a, stats);
   EXPECT_TRUE(bed_cache_has(e));
   World b = make_container(cfg);
-  expect_same_bed_stats(load_cached_bed(e, b), some_bed_stats());
+  expect_same_bed_stats(load_cached_bed(e, cfg, b), stats);
   EXPECT_EQ(a.state_checksum(), b.state_checksum());
   std::ifstream meta(e.meta);
   const nlohmann::json m = nlohmann::json::parse(meta);
@@ -339,7 +341,7 @@ TEST(RunOutputs, BedCacheEntryStoresAndLoads) {
   // A cut bed file is an error, not a world.
   fs::resize_file(e.bed, fs::file_size(e.bed) / 2);
   World c = make_container(cfg);
-  EXPECT_THROW(load_cached_bed(e, c), std::runtime_error);
+  EXPECT_THROW(load_cached_bed(e, cfg, c), BadFile);
   fs::remove_all(dir);
 }
 

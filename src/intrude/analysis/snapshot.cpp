@@ -1,10 +1,10 @@
 // Snapshot capture from a World, and the compact binary snapshot format.
 #include "intrude/analysis/snapshot.hpp"
 
-#include <filesystem>
-#include <fstream>
+#include <cmath>
 #include <stdexcept>
 
+#include "intrude/core/atomic_file.hpp"
 #include "intrude/core/binary_io.hpp"
 #include "intrude/sim/world.hpp"
 
@@ -71,7 +71,39 @@ Snapshot capture_snapshot(const World& w, double depth, const std::string& label
 
 namespace {
 
-constexpr std::uint64_t kSnapshotMagic = 0x3130504e53525449ull;  // "ITRSNP01"
+constexpr std::uint64_t kSnapshotMagic01 = 0x3130504e53525449ull;  // "ITRSNP01": no seal
+constexpr std::uint64_t kSnapshotMagic = 0x3230504e53525449ull;    // "ITRSNP02", sealed
+
+bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+[[noreturn]] void corrupt(const std::string& what) {
+  throw std::runtime_error("snapshot is corrupt (" + what + ")");
+}
+
+// Every index of a snapshot read back points at a particle or body, every value is finite.
+void check_snapshot(const Snapshot& s) {
+  const std::size_t n = s.id.size();
+  if (s.position.size() != n || s.velocity.size() != n || s.angular_velocity.size() != n ||
+      s.radius.size() != n)
+    corrupt("particle arrays of different lengths");
+  if (!std::isfinite(s.time) || !std::isfinite(s.depth)) corrupt("time or depth");
+  for (std::size_t k = 0; k < n; ++k) {
+    if (s.id[k] != k) corrupt("particle " + std::to_string(k) + " has id " + std::to_string(s.id[k]));
+    if (!finite(s.position[k]) || !finite(s.velocity[k]) || !finite(s.angular_velocity[k]) ||
+        !std::isfinite(s.radius[k]) || !(s.radius[k] > 0.0))
+      corrupt("particle " + std::to_string(k) + " is not finite");
+  }
+  for (const ContactRecord& c : s.contacts) {
+    const bool b_ok = c.b >= 0 ? static_cast<std::uint64_t>(c.b) < n
+                               : static_cast<std::uint64_t>(-(c.b + 1)) < s.body_names.size();
+    if (c.a >= n || !b_ok) corrupt("a contact names a particle or body that is not there");
+    if (!finite(c.point) || !std::isfinite(c.normal_force) || !finite(c.tangential_force))
+      corrupt("a contact is not finite");
+  }
+  for (const RodGeometry& r : s.rods)
+    if (!finite(r.center) || !std::isfinite(r.width) || !std::isfinite(r.length))
+      corrupt("a rod is not finite");
+}
 
 using binary::get;
 using binary::get_string;
@@ -83,10 +115,7 @@ using binary::put_vec;
 }  // namespace
 
 void write_snapshot(const std::string& path, const Snapshot& s) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-    if (!o) throw std::runtime_error("cannot write '" + tmp + "'");
+  write_sealed(path, [&](std::ostream& o) {
     put(o, kSnapshotMagic);
     put(o, s.time);
     put(o, s.depth);
@@ -100,33 +129,35 @@ void write_snapshot(const std::string& path, const Snapshot& s) {
     put_vec(o, s.rods);
     put(o, static_cast<std::uint64_t>(s.body_names.size()));
     for (const auto& b : s.body_names) put_string(o, b);
-    if (!o) throw std::runtime_error("error writing '" + tmp + "'");
-  }
-  std::filesystem::rename(tmp, path);
+  });
 }
 
 Snapshot read_snapshot(const std::string& path) {
-  std::ifstream i(path, std::ios::binary);
-  if (!i) throw std::runtime_error("cannot read snapshot '" + path + "'");
-  std::uint64_t magic = 0;
-  get(i, magic);
-  if (magic != kSnapshotMagic)
-    throw std::runtime_error("'" + path + "' is not an intrude snapshot");
   Snapshot s;
-  get(i, s.time);
-  get(i, s.depth);
-  s.label = get_string(i, 4096);
-  get_vec(i, s.id);
-  get_vec(i, s.position);
-  get_vec(i, s.velocity);
-  get_vec(i, s.angular_velocity);
-  get_vec(i, s.radius);
-  get_vec(i, s.contacts);
-  get_vec(i, s.rods);
-  std::uint64_t nb = 0;
-  get(i, nb);
-  if (nb > 1024) throw std::runtime_error("snapshot is corrupt");
-  for (std::uint64_t k = 0; k < nb; ++k) s.body_names.push_back(get_string(i, 4096));
+  read_sealed(path, [&](std::istream& i) {
+    std::uint64_t magic = 0;
+    get(i, magic);
+    if (magic == kSnapshotMagic01)
+      throw std::runtime_error(
+          "a snapshot of an older intrude without a checksum: run the case again to rewrite it");
+    if (magic != kSnapshotMagic) throw std::runtime_error("not an intrude snapshot");
+    get(i, s.time);
+    get(i, s.depth);
+    s.label = get_string(i, 4096);
+    get_vec(i, s.id);
+    get_vec(i, s.position);
+    get_vec(i, s.velocity);
+    get_vec(i, s.angular_velocity);
+    get_vec(i, s.radius);
+    get_vec(i, s.contacts);
+    get_vec(i, s.rods);
+    std::uint64_t nb = 0;
+    get(i, nb);
+    if (nb > 1024) throw std::runtime_error("snapshot is corrupt (body count)");
+    for (std::uint64_t k = 0; k < nb; ++k) s.body_names.push_back(get_string(i, 4096));
+    check_snapshot(s);
+    return true;
+  });
   return s;
 }
 

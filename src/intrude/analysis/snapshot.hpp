@@ -45,7 +45,10 @@ struct Snapshot {
 Snapshot capture_snapshot(const World& world, double depth, const std::string& label,
                           const std::vector<RodGeometry>& rods);
 
-// Binary snapshot (little-endian doubles, versioned header); write is atomic.
+// Binary snapshot (little-endian doubles, versioned header "ITRSNP02", sealed by a checksum:
+// core/atomic_file.hpp); write is atomic. read_snapshot checks the seal, every index (ids in
+// order, contacts' particles and bodies) and that every value is finite, and throws BadFile
+// naming the file and what is wrong (a snapshot of format 01, without a seal, too).
 void write_snapshot(const std::string& path, const Snapshot& s);
 Snapshot read_snapshot(const std::string& path);
 

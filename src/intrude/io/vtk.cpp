@@ -17,6 +17,8 @@
 #include <type_traits>
 #include <unordered_map>
 
+#include "intrude/core/atomic_file.hpp"
+
 namespace intrude {
 namespace {
 
@@ -105,24 +107,6 @@ struct Grid {
   }
 };
 
-void write_atomically_to(const std::string& path, const std::function<void(std::ostream&)>& fill) {
-  const std::filesystem::path target(path);
-  if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-    if (!o) throw std::runtime_error("cannot write '" + tmp + "'");
-    fill(o);
-    o.flush();
-    if (!o) {
-      o.close();
-      std::filesystem::remove(tmp);
-      throw std::runtime_error("error writing '" + tmp + "'");
-    }
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 std::string format_double(double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
@@ -201,12 +185,12 @@ void write_grid(const std::string& path, double time, const Grid& g) {
   xml += "  </UnstructuredGrid>\n";
   xml += "  <AppendedData encoding=\"raw\">\n   _";
 
-  write_atomically_to(path, [&](std::ostream& o) {
+  write_atomically(path, [&](std::ostream& o) {
     o << xml;
     for (const DataArray* a : appended)
       o.write(a->blob.data(), static_cast<std::streamsize>(a->blob.size()));
     o << "\n  </AppendedData>\n</VTKFile>\n";
-  });
+  }, true);
 }
 
 void check_particle_arrays(const Snapshot& s) {
@@ -367,7 +351,7 @@ void write_pvd(const std::string& path,
     xml += "    <DataSet timestep=\"" + format_double(t) + "\" group=\"\" part=\"0\" file=\"" +
            xml_escape(file) + "\"/>\n";
   xml += "  </Collection>\n</VTKFile>\n";
-  write_atomically_to(path, [&](std::ostream& o) { o << xml; });
+  write_atomically(path, [&](std::ostream& o) { o << xml; }, true);
 }
 
 }  // namespace intrude

@@ -1,7 +1,9 @@
 // The checkpoints of `intrude run`: a bed preparation (bed.partial, or <key>.partial in the bed
 // cache) and an intrusion (intrusion.checkpoint). Each file is a magic number, the fingerprint
 // of the config it belongs to, the scene's own state record, and World::save. A file of another
-// config is not resumed; a truncated or corrupt one is an error (std::runtime_error).
+// config is not resumed; a truncated or corrupt one is an error (std::runtime_error): the
+// readers check what World::load does not (every state value finite, the bed record's).
+// On disk each is sealed by a checksum (core/atomic_file.hpp: write_sealed, read_sealed).
 //
 // Layout (native byte order, strings as a uint64 length then the bytes):
 //   bed:       u64 "BPARTL02" | string fingerprint | BedResume (raw) | World
@@ -27,6 +29,12 @@ namespace intrude {
 inline constexpr std::uint64_t kBedCheckpointMagic = 0x32304c5452415042ull;        // "BPARTL02"
 inline constexpr std::uint64_t kIntrusionCheckpointMagic = 0x31304b43524e5449ull;  // "ITNRCK01"
 inline constexpr std::uint64_t kBodiesCheckpointMagic = 0x31304b4344425449ull;     // "ITBDCK01"
+
+// The grains of a world read back (bed cache, checkpoints) are those the config makes: the
+// particle material, radii within its diameters, masses of its density, centres in the
+// container (within a diameter of the walls); and `recorded` of them, as the bed record says.
+// Throws std::runtime_error naming the first grain that is not.
+void check_grains(const World& world, const RunConfig& cfg, std::size_t recorded);
 
 // What a checkpoint must match to be resumed: the resolved config, except what cannot change
 // results (run environment and outputs).

@@ -8,15 +8,21 @@
 #include <fstream>
 #include <numbers>
 
+#include "intrude/core/binary_io.hpp"
 #include "intrude/core/version.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/io/files.hpp"
 #include "intrude/io/vtk.hpp"
+#include "intrude/run/checkpoint.hpp"
 
 namespace intrude {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+
+namespace {
+constexpr std::uint64_t kBedCacheMagic = 0x3130484343444542ull;  // "BEDCCH01"
+}  // namespace
 
 json stage_times_json(const StageTimes& t) {
   return {{"neighbor_s", t.neighbor},
@@ -199,27 +205,46 @@ void write_bodies_outputs(const fs::path& dir, const RunConfig& cfg, const BedSt
 BedCacheEntry bed_cache_entry(const RunConfig& cfg) {
   const std::string key = bed_cache_key(cfg);
   const fs::path dir = bed_cache_directory(cfg.bed.cache_dir);
-  return {dir / (key + ".bed"), dir / (key + ".json"), dir / (key + ".partial")};
+  return {dir / (key + ".bed"), dir / (key + ".json"), dir / (key + ".partial"),
+          dir / (key + ".lock")};
 }
 
 bool bed_cache_has(const BedCacheEntry& e) { return fs::exists(e.bed) && fs::exists(e.meta); }
 
-BedStats load_cached_bed(const BedCacheEntry& e, World& world) {
-  std::ifstream meta(e.meta);
-  if (!meta) throw std::runtime_error("cannot read " + e.meta.string());
-  const json m = json::parse(meta);
-  std::ifstream in(e.bed, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + e.bed.string());
-  world.load(in);
-  return bed_stats_from_json(m.at("bed"));
+BedStats load_cached_bed(const BedCacheEntry& e, const RunConfig& cfg, World& world) {
+  json record;
+  read_sealed(e.bed, [&](std::istream& in) {
+    std::uint64_t magic = 0;
+    binary::get(in, magic);
+    if (magic != kBedCacheMagic) throw std::runtime_error("not an intrude bed cache entry");
+    record = json::parse(binary::get_string(in, 1u << 20));
+    world.load(in);
+    check_grains(world, cfg, record.at("particles").get<std::size_t>());
+    return true;
+  });
+  json m;
+  try {
+    std::ifstream meta(e.meta);
+    if (!meta) throw std::runtime_error("cannot be read");
+    m = json::parse(meta);
+    if (m.at("bed") != record) throw std::runtime_error("its bed record differs from the .bed's");
+    if (m.at("key") != bed_key_json(cfg))
+      throw std::runtime_error("its key differs from the config's bed parameters");
+  } catch (const std::exception& ex) {
+    throw BadFile(e.meta, ex.what());
+  }
+  return bed_stats_from_json(record);
 }
 
 void store_cached_bed(const BedCacheEntry& e, const RunConfig& cfg, const World& world,
                       const BedStats& stats) {
-  write_atomically(
-      e.bed, [&](std::ostream& o) { world.save(o); }, true);
-  const json m = {
-      {"version", kVersion}, {"key", bed_key_json(cfg)}, {"bed", bed_stats_json(stats)}};
+  const json record = bed_stats_json(stats);
+  write_sealed(e.bed, [&](std::ostream& o) {
+    binary::put(o, kBedCacheMagic);
+    binary::put_string(o, record.dump());
+    world.save(o);
+  });
+  const json m = {{"version", kVersion}, {"key", bed_key_json(cfg)}, {"bed", record}};
   write_text_atomically(e.meta, m.dump(2) + "\n");
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "intrude/analysis/snapshot.hpp"
+#include "intrude/core/atomic_file.hpp"
 #include "intrude/scene/bed.hpp"
 #include "intrude/scene/bodies.hpp"
 #include "intrude/scene/intrusion.hpp"
@@ -58,15 +59,20 @@ void write_bodies_outputs(const std::filesystem::path& dir, const RunConfig& cfg
                           const BedStats& bed, bool bed_cached, const BodiesResult& res,
                           const RunFigures& figures);
 
-// A bed cache entry: the settled world (World::save) and its metadata (version, the key's
-// material and the bed record).
+// A bed cache entry: the settled world with its bed record (<key>.bed, sealed by a checksum:
+// u64 "BEDCCH01" | string bed record (JSON) | World::save) and its metadata for readers
+// (<key>.json: version, the key's material and the same bed record). <key>.lock is held by the
+// process that loads or prepares the bed (FileLock, io/files.hpp).
 struct BedCacheEntry {
-  std::filesystem::path bed, meta, partial;  // <key>.bed, <key>.json, <key>.partial
+  // <key>.bed, <key>.json, <key>.partial, <key>.lock
+  std::filesystem::path bed, meta, partial, lock;
 };
 BedCacheEntry bed_cache_entry(const RunConfig& cfg);
 bool bed_cache_has(const BedCacheEntry& e);
-// Loads the world and the bed record; throws when either file is unreadable.
-BedStats load_cached_bed(const BedCacheEntry& e, World& world);
+// Loads the world and the bed record. Throws BadFile (core/atomic_file.hpp) naming the file
+// that fails: a bad checksum, a damaged state (World::load), grains other than the config's
+// (check_grains), a .json that is unreadable or differs from the .bed's record or key.
+BedStats load_cached_bed(const BedCacheEntry& e, const RunConfig& cfg, World& world);
 void store_cached_bed(const BedCacheEntry& e, const RunConfig& cfg, const World& world,
                       const BedStats& stats);
 

@@ -3,7 +3,9 @@
 // 04, the same without the motion state of tables, servos and free bodies, and 03, without the
 // bodies' orientation and motion state, are still read) and an FNV-1a checksum over every
 // evolving array.
+#include <cmath>
 #include <istream>
+#include <limits>
 #include <ostream>
 #include <stdexcept>
 #include <string>
@@ -54,7 +56,89 @@ Vec3 anchor_of(const Shape& s) {
       s);
 }
 
+bool finite(double v) { return std::isfinite(v); }
+bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const Quat& q) {
+  return std::isfinite(q.w) && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z);
+}
+
+[[noreturn]] void corrupt(const std::string& what) {
+  throw std::runtime_error("checkpoint is corrupt (" + what + ")");
+}
+
+template <class T>
+void check_finite(const std::vector<T>& a, const char* what) {
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (!finite(a[k])) corrupt(std::string(what) + " " + std::to_string(k) + " is not finite");
+}
+
+// A CSR index: offset of size n + 1 from 0 to m, not decreasing.
+void check_offsets(const std::vector<std::uint32_t>& offset, std::size_t n, std::size_t m,
+                   const char* what) {
+  if (offset.empty() && n == 0 && m == 0) return;
+  if (offset.size() != n + 1 || offset.front() != 0 || offset.back() != m)
+    corrupt(std::string(what) + " offsets");
+  for (std::size_t i = 0; i < n; ++i)
+    if (offset[i + 1] < offset[i]) corrupt(std::string(what) + " offsets decrease");
+}
+
 }  // namespace
+
+// Everything a loaded state's indices point at exists and every state value is finite, before
+// anything is derived from them (a damaged file must not crash or run on).
+void World::check_loaded_lists() const {
+  const Particles& p = particles;
+  const std::size_t n = p.position.size();
+  for (const std::size_t size :
+       {p.velocity.size(), p.angular_velocity.size(), p.force.size(), p.torque.size(),
+        p.radius.size(), p.mass.size(), p.inv_mass.size(), p.inv_inertia.size(),
+        p.material.size(), p.id.size(), position_at_build_.size()})
+    if (size != n) corrupt("particle arrays of different lengths");
+  if (n > std::numeric_limits<std::uint32_t>::max()) corrupt("particle count");
+  if (!finite(time_) || time_ < 0.0 || !finite(settings.timestep) || settings.timestep <= 0.0 ||
+      !finite(settings.gravity) || !finite(settings.skin) || settings.skin < 0.0)
+    corrupt("time or settings");
+  std::vector<std::uint8_t> seen(n, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (p.id[k] >= n || seen[p.id[k]]++) corrupt("grain id " + std::to_string(p.id[k]));
+    if (p.material[k] >= materials.size())
+      corrupt("material index " + std::to_string(p.material[k]));
+    if (!(p.radius[k] > 0.0) || !finite(p.radius[k]) || !(p.mass[k] > 0.0) ||
+        !finite(p.mass[k]) || !(p.inv_mass[k] >= 0.0) || !finite(p.inv_mass[k]) ||
+        !(p.inv_inertia[k] >= 0.0) || !finite(p.inv_inertia[k]))
+      corrupt("radius or mass of grain " + std::to_string(p.id[k]));
+  }
+  check_finite(p.position, "position of slot");
+  check_finite(p.velocity, "velocity of slot");
+  check_finite(p.angular_velocity, "angular velocity of slot");
+  check_finite(p.force, "force on slot");
+  check_finite(p.torque, "torque on slot");
+  check_finite(position_at_build_, "position at the last rebuild of slot");
+  // Pairs: partners j > i, ascending; the reverse index lists every pair once under its partner.
+  const std::size_t m = pairs_.partner.size();
+  check_offsets(pairs_.offset, n, m, "pair list");
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = pairs_.offset[i]; k < pairs_.offset[i + 1]; ++k)
+      if (pairs_.partner[k] <= i || pairs_.partner[k] >= n ||
+          (k > pairs_.offset[i] && pairs_.partner[k] <= pairs_.partner[k - 1]))
+        corrupt("pair partner " + std::to_string(pairs_.partner[k]) + " of slot " +
+                std::to_string(i));
+  if (pairs_.spring.size() != m || pairs_.reverse_pair.size() != m) corrupt("pair arrays");
+  check_finite(pairs_.spring, "spring of pair");
+  check_offsets(pairs_.reverse_offset, n, m, "reverse pair index");
+  std::vector<std::uint8_t> listed(m, 0);
+  for (std::size_t j = 0; j < n; ++j)
+    for (std::uint32_t r = pairs_.reverse_offset[j]; r < pairs_.reverse_offset[j + 1]; ++r) {
+      const std::uint32_t k = pairs_.reverse_pair[r];
+      if (k >= m || listed[k]++ || pairs_.partner[k] != j) corrupt("reverse pair index");
+    }
+  const std::size_t nb = boundary_.particle.size();
+  if (boundary_.body.size() != nb || boundary_.spring.size() != nb) corrupt("boundary arrays");
+  for (std::size_t e = 0; e < nb; ++e)
+    if (boundary_.particle[e] >= n || boundary_.body[e] >= bodies.size())
+      corrupt("boundary contact " + std::to_string(e));
+  check_finite(boundary_.spring, "spring of boundary contact");
+}
 
 std::uint64_t World::state_checksum() const {
   require_finished("state_checksum");
@@ -187,15 +271,18 @@ void World::load(std::istream& in) {
   get_vec(in, boundary_.spring);
   get_vec(in, position_at_build_);
   get(in, times_);
+  check_loaded_lists();
   fill_reverse_slots(pairs_);
   get_vec(in, contact_force_);
   if (contact_force_.size() != pairs_.pairs())
     throw std::runtime_error("checkpoint is corrupt (pair forces)");
+  check_finite(contact_force_, "force of pair");
   std::vector<Vec3> by_pair;
   get_vec(in, by_pair);  // the slot of format 03 that writers leave empty (older files: skipped)
   get_vec(in, by_pair);
   if (by_pair.size() != pairs_.pairs())
     throw std::runtime_error("checkpoint is corrupt (pair torques)");
+  check_finite(by_pair, "torque of pair");
   // The reduction reads only entries that the contact loop of the same force pass writes (or
   // clears: every pair counts as touching before the first pass), so the reverse-list buffers need
   // no restoring beyond their size; the forces are restored for the cross pairs all the same.
@@ -210,6 +297,12 @@ void World::load(std::istream& in) {
   get_vec(in, boundary_force_);
   get_vec(in, boundary_torque_);
   get_vec(in, boundary_body_torque_);
+  if (boundary_force_.size() != boundary_.size() || boundary_torque_.size() != boundary_.size() ||
+      boundary_body_torque_.size() != boundary_.size())
+    corrupt("boundary forces");
+  check_finite(boundary_force_, "force of boundary contact");
+  check_finite(boundary_torque_, "torque of boundary contact");
+  check_finite(boundary_body_torque_, "body torque of boundary contact");
   std::uint64_t nb = 0;
   get(in, nb);
   if (nb != bodies.size())
@@ -247,6 +340,15 @@ void World::load(std::istream& in) {
     get(in, b.motion.angular_momentum);
     get(in, free_started);
     b.motion.free_started = free_started != 0;
+  }
+  for (const Body& b : bodies) {
+    if (!finite(b.reference) || !finite(b.velocity) || !finite(b.force) || !finite(b.torque) ||
+        !finite(b.moved_since_build) || !finite(b.orientation) || !finite(b.angular_velocity) ||
+        !finite(b.motion.pivot_now) || !finite(b.motion.error_integral) ||
+        !finite(b.motion.angular_momentum) || !finite(anchor_of(b.shape)))
+      corrupt("state of body '" + b.name + "' is not finite");
+    if (!b.motion.table.time.empty() && b.motion.row >= b.motion.table.time.size())
+      corrupt("motion table row of body '" + b.name + "'");
   }
   for (Body& b : bodies) start_body(b);  // checks, extents, mesh indexes
   if (contact_force_.size() != pairs_.pairs() || boundary_force_.size() != boundary_.size())

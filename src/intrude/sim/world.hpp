@@ -159,6 +159,8 @@ class World {
   // What rebuilds and loads derive from the lists: boundary_offset_, pair_owner_,
   // single_material_.
   void index_lists();
+  // World::load: the loaded lists' indices in range and the state finite (else throws).
+  void check_loaded_lists() const;
   void build_boundary_list(BoundaryList& out) const;
   void require_finished(const char* what) const;
   // Checks and starts a body's motion and prepares its shape's queries (a mesh's index).

@@ -102,12 +102,29 @@ SweepSpec parse_sweep(const std::string& toml_text, const std::string& source,
   if (!base_in) fail("base", "\"" + spec.base + "\"", "cannot be read");
   std::stringstream base_text;
   base_text << base_in.rdbuf();
-  for (const SweepCase& c : expand_sweep(spec)) {
+  const std::vector<SweepCase> cases = expand_sweep(spec);
+  for (const SweepCase& c : cases) {
     try {
       (void)parse_run_config(base_text.str(), spec.base, c.overrides);
     } catch (const ConfigError& e) {
       throw ConfigError(fmt::format("sweep error: case {}: {}", c.name, e.what()));
     }
+  }
+  // Each case is a directory: two cases of one name would write one directory and two rows.
+  std::map<std::string, const SweepCase*> by_name;
+  for (const SweepCase& c : cases) {
+    const auto [it, fresh] = by_name.emplace(c.name, &c);
+    if (fresh) continue;
+    const auto values = [](const SweepCase& x) {
+      std::string v;
+      for (const auto& [k, text] : x.varied) v += (v.empty() ? "" : ", ") + k + " = " + text;
+      return v;
+    };
+    throw ConfigError(fmt::format(
+        "sweep error: two cases get the directory name '{}' ({} and {}): a value is listed "
+        "twice (1 and 1.0 are one number) or differs only in a '/', ' ', '\"', '[' or ']', "
+        "which names write as '_'",
+        c.name, values(*it->second), values(c)));
   }
   return spec;
 }
