@@ -1,8 +1,12 @@
 // A single run killed (SIGKILL) during bed preparation and again during the intrusion, and
 // started again each time, resumes from its last checkpoints and ends with exactly the results
-// of an uninterrupted run (same thread count).
+// of an uninterrupted run (same thread count). The files a run reads back and writes: a
+// damaged checkpoint or cached bed is set aside and rebuilt, to the same results; a second run
+// waits for a bed being prepared and is refused an output directory in use; unwritable output
+// locations are found before the first step; a failed checkpoint write is a warning.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +17,10 @@
 #include <sstream>
 #include <thread>
 
+#include "intrude/io/config.hpp"
+#include "intrude/io/files.hpp"
+#include "intrude/run/outputs.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -21,14 +29,22 @@ std::vector<std::string> args_for(const fs::path& config, const fs::path& out) {
   return {INTRUDE_BINARY, "run", config.string(), "--out", out.string(), "--quiet"};
 }
 
-pid_t spawn(const std::vector<std::string>& args) {
+// Starts `args` with stdout and stderr to `log`; `file_size_limit` > 0 limits the size of
+// every file the run writes (RLIMIT_FSIZE, SIGXFSZ ignored: writes beyond fail as on a full disk).
+pid_t spawn(const std::vector<std::string>& args, const std::string& log = "/dev/null",
+            rlim_t file_size_limit = 0) {
   const pid_t pid = fork();
   if (pid == 0) {
     std::vector<char*> argv;
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
-    freopen("/dev/null", "w", stderr);
-    freopen("/dev/null", "w", stdout);
+    if (!freopen(log.c_str(), "w", stdout)) _exit(126);
+    dup2(fileno(stdout), fileno(stderr));
+    if (file_size_limit > 0) {
+      signal(SIGXFSZ, SIG_IGN);
+      const rlimit limit{file_size_limit, file_size_limit};
+      setrlimit(RLIMIT_FSIZE, &limit);
+    }
     execv(INTRUDE_BINARY, argv.data());
     _exit(127);
   }
@@ -131,6 +147,143 @@ TEST(RunResume, BodiesKilledEqualsUninterrupted) {
     EXPECT_EQ(whole, slurp(dir / "split" / name)) << body;
   }
   EXPECT_FALSE(fs::exists(dir / "split" / "bodies.checkpoint"));
+  fs::remove_all(dir);
+}
+
+// Smaller than the tests above: about 470 grains, 1.5 cm of intrusion.
+const char* kTiny =
+    "[particles]\ndiameter = 0.006\n[container]\nsize = [0.06, 0.05]\nfill_height = 0.03\n"
+    "[intruders]\ndepth = 0.015\n[run]\nthreads = 1\noutput_every = 20\n"
+    "checkpoint_interval = 1e-9\n[output]\nsnapshots = false\n";
+
+// The files in `dir` whose name starts with `prefix`.
+int count_files(const fs::path& dir, const std::string& prefix) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    n += e.path().filename().string().starts_with(prefix);
+  return n;
+}
+
+void flip_middle_byte(const fs::path& file) {
+  std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+  const auto at = static_cast<std::streamoff>(fs::file_size(file) / 2);
+  f.seekg(at);
+  const char c = static_cast<char>(f.get() ^ 0x40);
+  f.seekp(at);
+  f.put(c);
+}
+
+// A damaged intrusion checkpoint is set aside and the run starts over; a damaged cached bed is
+// set aside and prepared anew, by a run that first waits for the bed's lock; both end with the
+// results of the undamaged run.
+TEST(RunFiles, DamagedCheckpointAndCachedBedAreSetAsideAndRebuilt) {
+  const fs::path dir = fs::temp_directory_path() / ("intrude_damaged_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "tiny.toml") << kTiny << "[bed]\ncache_dir = \"" << (dir / "beds").string()
+                                   << "\"\n";
+  ASSERT_EQ(wait_exit(spawn(args_for(dir / "tiny.toml", dir / "whole"))), 0);
+  const std::string force = slurp(dir / "whole" / "force.csv");
+
+  const auto args = args_for(dir / "tiny.toml", dir / "split");
+  ASSERT_TRUE(kill_when(args, dir / "split" / "intrusion.checkpoint"));
+  flip_middle_byte(dir / "split" / "intrusion.checkpoint");
+  ASSERT_EQ(wait_exit(spawn(args, (dir / "split.log").string())), 0) << slurp(dir / "split.log");
+  EXPECT_NE(slurp(dir / "split.log").find("intrusion.checkpoint is unusable: checksum mismatch"),
+            std::string::npos)
+      << slurp(dir / "split.log");
+  EXPECT_EQ(count_files(dir / "split", "intrusion.checkpoint.bad-"), 1);
+  EXPECT_EQ(slurp(dir / "split" / "force.csv"), force);
+
+  const intrude::RunConfig cfg = intrude::load_run_config((dir / "tiny.toml").string());
+  const intrude::BedCacheEntry entry = intrude::bed_cache_entry(cfg);
+  flip_middle_byte(entry.bed);
+  intrude::FileLock held;  // as a run preparing this bed would
+  ASSERT_TRUE(held.try_lock(entry.lock));
+  const fs::path log = dir / "third.log";
+  const pid_t third = spawn(args_for(dir / "tiny.toml", dir / "third"), log.string());
+  bool waits = false;
+  for (int i = 0; i < 3000 && !waits; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    waits = slurp(log).find("waiting for the bed") != std::string::npos;
+  }
+  EXPECT_TRUE(waits) << slurp(log);
+  EXPECT_EQ(count_files(dir / "beds", entry.bed.filename().string() + ".bad-"), 0);
+  held.unlock();
+  ASSERT_EQ(wait_exit(third), 0) << slurp(log);
+  EXPECT_NE(slurp(log).find(entry.bed.string() + " is unusable: checksum mismatch"),
+            std::string::npos)
+      << slurp(log);
+  EXPECT_EQ(count_files(dir / "beds", entry.bed.filename().string() + ".bad-"), 1);
+  EXPECT_EQ(count_files(dir / "beds", entry.meta.filename().string() + ".bad-"), 1);
+  EXPECT_EQ(slurp(dir / "third" / "force.csv"), force);
+  fs::remove_all(dir);
+}
+
+// A second run on an output directory in use is refused (exit 2) naming it and the holder.
+TEST(RunFiles, SecondRunOnTheSameOutIsRefused) {
+  const fs::path dir = fs::temp_directory_path() / ("intrude_busy_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "out");
+  std::ofstream(dir / "tiny.toml") << kTiny << "[bed]\ncache = false\n";
+  intrude::FileLock held;
+  ASSERT_TRUE(held.try_lock(dir / "out" / ".lock"));
+  const fs::path log = dir / "log";
+  EXPECT_EQ(wait_exit(spawn(args_for(dir / "tiny.toml", dir / "out"), log.string())), 2);
+  EXPECT_NE(slurp(log).find("'" + (dir / "out").string() + "' is in use by another intrude run (PID " +
+                            std::to_string(getpid()) + ")"),
+            std::string::npos)
+      << slurp(log);
+  EXPECT_EQ(count_files(dir / "out", ""), 1);  // .lock only
+  fs::remove_all(dir);
+}
+
+// An output directory or bed cache that cannot be written is a config error (exit 2) before
+// anything is prepared or written.
+TEST(RunFiles, UnwritableLocationsAreFoundBeforeTheFirstStep) {
+  const fs::path dir = fs::temp_directory_path() / ("intrude_unwritable_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "file") << "x";  // a directory cannot be made under a file
+  std::ofstream(dir / "tiny.toml") << kTiny << "[bed]\ncache_dir = \"" << (dir / "file" / "beds").string()
+                                   << "\"\n";
+  const fs::path log = dir / "log";
+  EXPECT_EQ(wait_exit(spawn(args_for(dir / "tiny.toml", dir / "out"), log.string())), 2);
+  EXPECT_NE(slurp(log).find("bed cache directory '" + (dir / "file" / "beds").string() + "'"),
+            std::string::npos)
+      << slurp(log);
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  auto args = args_for(dir / "tiny.toml", dir / "file" / "out");
+  args.push_back("--set");
+  args.push_back("bed.cache=false");
+  EXPECT_EQ(wait_exit(spawn(args, log.string())), 2);
+  EXPECT_NE(slurp(log).find("output directory '" + (dir / "file" / "out").string() + "'"),
+            std::string::npos)
+      << slurp(log);
+  fs::remove_all(dir);
+}
+
+// Checkpoints that cannot be written (here: larger than the file size limit, as on a full disk)
+// are warnings: the run ends with its results and leaves no temporary file.
+TEST(RunFiles, FailedCheckpointWritesAreWarnings) {
+  const fs::path dir = fs::temp_directory_path() / ("intrude_full_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "tiny.toml") << kTiny << "[bed]\ncache = false\n";
+  const fs::path log = dir / "log";
+  ASSERT_EQ(wait_exit(spawn(args_for(dir / "tiny.toml", dir / "out"), log.string(), 200000)), 0)
+      << slurp(log);
+  EXPECT_NE(slurp(log).find("warning: checkpoint " + (dir / "out" / "bed.partial").string() +
+                            " not written"),
+            std::string::npos)
+      << slurp(log);
+  EXPECT_NE(slurp(log).find("warning: checkpoint " +
+                            (dir / "out" / "intrusion.checkpoint").string() + " not written"),
+            std::string::npos)
+      << slurp(log);
+  EXPECT_TRUE(fs::exists(dir / "out" / "summary.json"));
+  for (const auto& e : fs::recursive_directory_iterator(dir / "out"))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
   fs::remove_all(dir);
 }
 

@@ -90,6 +90,27 @@ TEST_F(SweepFile, ErrorsNameTheProblem) {
             std::string::npos);
 }
 
+// Each case is a directory and a row: two cases of one name are refused, naming both.
+TEST_F(SweepFile, CasesOfOneNameAreRefused) {
+  auto message = [&](const std::string& vary) {
+    try {
+      parse("base = \"base.toml\"\n[vary]\n" + vary);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string same_number = message("\"intruders.gap_over_d\" = [1, 1.0]\n");
+  EXPECT_NE(same_number.find("get the directory name 'gap_over_d=1'"), std::string::npos)
+      << same_number;
+  const std::string slash =
+      message("\"bed.cache_dir\" = [\"/tmp/x/beds\", \"/tmp/x_beds\"]\n");
+  EXPECT_NE(slash.find("get the directory name"), std::string::npos) << slash;
+  EXPECT_NE(slash.find("bed.cache_dir = /tmp/x/beds"), std::string::npos) << slash;
+  EXPECT_NE(slash.find("bed.cache_dir = /tmp/x_beds"), std::string::npos) << slash;
+  EXPECT_EQ(message("\"intruders.gap_over_d\" = [1, 1.5]\n"), "accepted");
+}
+
 TEST(SweepExamples, EveryShippedSweepIsValid) {
   int n = 0;
   for (const auto& e : fs::directory_iterator(fs::path(INTRUDE_SOURCE_DIR) / "examples/paper")) {
