@@ -1,12 +1,15 @@
 // A sweep killed (SIGKILL) after its first case and started again gives the same sweep.csv
-// as an uninterrupted sweep, reusing the finished case and the prepared bed.
+// as an uninterrupted sweep, reusing the finished case and the prepared bed. A case whose
+// summary.json is damaged is named, set aside and run again, and the others are collected.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -128,6 +131,57 @@ TEST(Sweep, ReuseCopiesIdenticalCasesOnly) {
   EXPECT_EQ(reused, 1);
   EXPECT_EQ(ran, 1);
   EXPECT_NE(slurp(dir / "c.log").find("reused from"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// Seven kinds of damaged summary.json of one case: `--collect` names it, sets it aside and
+// writes sweep.csv of the good case; the next sweep runs the case again, to the same table.
+TEST(Sweep, DamagedSummaryIsSetAsideAndRunAgain) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("intrude_sweep_damaged_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "tiny.toml")
+      << "[particles]\ndiameter = 0.006\n[container]\nsize = [0.06, 0.05]\nfill_height = 0.03\n"
+         "[intruders]\ndepth = 0.01\n[run]\noutput_every = 20\n[output]\nsnapshots = false\n";
+  std::ofstream(dir / "s.toml") << "base = \"tiny.toml\"\nthreads = 1\n[vary]\n"
+                                << "\"intruders.gap_over_d\" = [0, 2]\n[set]\n\"bed.cache_dir\" = \""
+                                << (dir / "beds").string() << "\"\n";
+  ASSERT_EQ(run_sweep(dir / "s.toml", dir / "out"), 0);
+  const std::string table = read_csv_without_timing(dir / "out" / "sweep.csv");
+  const fs::path summary = dir / "out" / "cases" / "gap_over_d=2" / "summary.json";
+  const std::string good = slurp(summary);
+  nlohmann::json null_work = nlohmann::json::parse(good), other_config = null_work;
+  null_work["work_J"] = nullptr;
+  other_config["config"]["intruders"]["speed"] = 0.5;
+  const std::vector<std::string> damaged{good.substr(0, good.size() / 2),
+                                         "",
+                                         "{}",
+                                         std::string("\x00\x01\xff\xfe binary", 11),
+                                         "null",
+                                         null_work.dump(),
+                                         other_config.dump()};
+  const std::string collect = std::string(INTRUDE_BINARY) + " sweep " + (dir / "s.toml").string() +
+                              " --out " + (dir / "out").string() + " --collect > " +
+                              (dir / "log").string() + " 2>&1";
+  for (std::size_t k = 0; k < damaged.size(); ++k) {
+    std::ofstream(summary, std::ios::binary | std::ios::trunc) << damaged[k];
+    EXPECT_EQ(WEXITSTATUS(std::system(collect.c_str())), 0) << k << ": " << slurp(dir / "log");
+    EXPECT_NE(slurp(dir / "log").find(summary.string() + " is unusable"), std::string::npos)
+        << k << ": " << slurp(dir / "log");
+    EXPECT_FALSE(fs::exists(summary)) << k;  // set aside
+    const std::string rows = read_csv_without_timing(dir / "out" / "sweep.csv");
+    EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 2) << k << ": " << rows;  // header, gap 0
+    EXPECT_NE(rows.find("gap_over_d=0"), std::string::npos) << k;
+    std::ofstream(summary, std::ios::binary | std::ios::trunc) << good;
+  }
+  int aside = 0;
+  for (const auto& e : fs::directory_iterator(summary.parent_path()))
+    aside += e.path().filename().string().starts_with("summary.json.bad-");
+  EXPECT_EQ(aside, static_cast<int>(damaged.size()));
+  std::ofstream(summary, std::ios::trunc) << "{}";
+  ASSERT_EQ(run_sweep(dir / "s.toml", dir / "out"), 0);
+  EXPECT_EQ(read_csv_without_timing(dir / "out" / "sweep.csv"), table);
   fs::remove_all(dir);
 }
 
