@@ -289,9 +289,14 @@ void save_bodies_surface(const fs::path& dir, const World& world, const PlacedBo
 void write_snapshot_series(const fs::path& dir) {
   if (!fs::exists(dir)) return;
   std::vector<std::pair<double, std::string>> labels;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".snap")
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".snap") continue;
+    try {
       labels.push_back({read_snapshot(e.path().string()).time, e.path().stem().string()});
+    } catch (const BadFile& bad) {  // e.g. of an earlier run in this directory, older format
+      fmt::print(stderr, "intrude: warning: snapshot left out of the series: {}\n", bad.what());
+    }
+  }
   std::sort(labels.begin(), labels.end());
   for (const char* kind : {"particles", "contacts", "rods", "bodies"}) {
     std::vector<std::pair<double, std::string>> entries;

@@ -85,7 +85,8 @@ void save_snapshot(const std::filesystem::path& dir, const World& world, const R
 void save_bodies_surface(const std::filesystem::path& dir, const World& world,
                          const PlacedBodies& placed, const std::string& label);
 // particles.pvd, contacts.pvd, rods.pvd (and bodies.pvd where there are body surfaces) over
-// every snapshot in `dir`, ordered by time.
+// every snapshot in `dir`, ordered by time (a snapshot that fails read_snapshot is left out,
+// with a warning on stderr).
 void write_snapshot_series(const std::filesystem::path& dir);
 
 }  // namespace intrude
