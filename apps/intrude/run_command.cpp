@@ -2,6 +2,8 @@
 // the bed cache when its parameters match), then the two-rod intrusion. Writes force.csv,
 // bed.csv, summary.json and the resolved config.toml, each atomically (the formats, the
 // checkpoints and the bed cache are in the library: run/outputs.hpp, run/checkpoint.hpp).
+// Before anything runs, the output locations are checked for writing and OUT/.lock is taken;
+// a checkpoint or cached bed that fails verification is set aside and rebuilt.
 #include <fmt/format.h>
 #include <omp.h>
 
@@ -149,8 +151,10 @@ bool settled_bed(const RunConfig& cfg, World& world, BedStats& stats, ProgressPr
   FileLock lock;
   if (cfg.bed.cache) fs::create_directories(entry.lock.parent_path());
   if (cfg.bed.cache && !lock.try_lock(entry.lock)) {
-    fmt::print(stderr, "intrude: waiting for the bed {} that another intrude run (PID {}) is "
-               "preparing\n", entry.bed.string(), lock_holder(entry.lock));
+    fmt::print(stderr,
+               "intrude: waiting for the bed {} that another intrude run (PID {}) is "
+               "preparing\n",
+               entry.bed.string(), lock_holder(entry.lock));
     lock.lock(entry.lock);
   }
   if (cfg.bed.cache) remove_leftovers(entry.bed.parent_path(), entry.bed.stem().string() + ".");
@@ -329,7 +333,7 @@ int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, b
 
 int run_command(const RunOptions& o) {
   const RunConfig cfg = load_run_config(o.config, o.overrides);  // validated before any output
-  FileLock out_lock;  // held to the end of the run
+  FileLock out_lock;                                             // held to the end of the run
   const fs::path out = output_directory(o, cfg, out_lock);
   if (cfg.run.threads > 0) omp_set_num_threads(cfg.run.threads);
   const int threads = omp_get_max_threads();

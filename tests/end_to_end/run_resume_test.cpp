@@ -180,8 +180,8 @@ TEST(RunFiles, DamagedCheckpointAndCachedBedAreSetAsideAndRebuilt) {
   const fs::path dir = fs::temp_directory_path() / ("intrude_damaged_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  std::ofstream(dir / "tiny.toml") << kTiny << "[bed]\ncache_dir = \"" << (dir / "beds").string()
-                                   << "\"\n";
+  std::ofstream(dir / "tiny.toml")
+      << kTiny << "[bed]\ncache_dir = \"" << (dir / "beds").string() << "\"\n";
   ASSERT_EQ(wait_exit(spawn(args_for(dir / "tiny.toml", dir / "whole"))), 0);
   const std::string force = slurp(dir / "whole" / "force.csv");
 
@@ -230,9 +230,10 @@ TEST(RunFiles, SecondRunOnTheSameOutIsRefused) {
   ASSERT_TRUE(held.try_lock(dir / "out" / ".lock"));
   const fs::path log = dir / "log";
   EXPECT_EQ(wait_exit(spawn(args_for(dir / "tiny.toml", dir / "out"), log.string())), 2);
-  EXPECT_NE(slurp(log).find("'" + (dir / "out").string() + "' is in use by another intrude run (PID " +
-                            std::to_string(getpid()) + ")"),
-            std::string::npos)
+  EXPECT_NE(
+      slurp(log).find("'" + (dir / "out").string() + "' is in use by another intrude run (PID " +
+                      std::to_string(getpid()) + ")"),
+      std::string::npos)
       << slurp(log);
   EXPECT_EQ(count_files(dir / "out", ""), 1);  // .lock only
   fs::remove_all(dir);
@@ -241,12 +242,13 @@ TEST(RunFiles, SecondRunOnTheSameOutIsRefused) {
 // An output directory or bed cache that cannot be written is a config error (exit 2) before
 // anything is prepared or written.
 TEST(RunFiles, UnwritableLocationsAreFoundBeforeTheFirstStep) {
-  const fs::path dir = fs::temp_directory_path() / ("intrude_unwritable_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("intrude_unwritable_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "file") << "x";  // a directory cannot be made under a file
-  std::ofstream(dir / "tiny.toml") << kTiny << "[bed]\ncache_dir = \"" << (dir / "file" / "beds").string()
-                                   << "\"\n";
+  std::ofstream(dir / "tiny.toml")
+      << kTiny << "[bed]\ncache_dir = \"" << (dir / "file" / "beds").string() << "\"\n";
   const fs::path log = dir / "log";
   EXPECT_EQ(wait_exit(spawn(args_for(dir / "tiny.toml", dir / "out"), log.string())), 2);
   EXPECT_NE(slurp(log).find("bed cache directory '" + (dir / "file" / "beds").string() + "'"),

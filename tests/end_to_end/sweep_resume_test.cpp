@@ -9,9 +9,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
-#include <nlohmann/json.hpp>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
@@ -144,9 +144,10 @@ TEST(Sweep, DamagedSummaryIsSetAsideAndRunAgain) {
   std::ofstream(dir / "tiny.toml")
       << "[particles]\ndiameter = 0.006\n[container]\nsize = [0.06, 0.05]\nfill_height = 0.03\n"
          "[intruders]\ndepth = 0.01\n[run]\noutput_every = 20\n[output]\nsnapshots = false\n";
-  std::ofstream(dir / "s.toml") << "base = \"tiny.toml\"\nthreads = 1\n[vary]\n"
-                                << "\"intruders.gap_over_d\" = [0, 2]\n[set]\n\"bed.cache_dir\" = \""
-                                << (dir / "beds").string() << "\"\n";
+  std::ofstream(dir / "s.toml")
+      << "base = \"tiny.toml\"\nthreads = 1\n[vary]\n"
+      << "\"intruders.gap_over_d\" = [0, 2]\n[set]\n\"bed.cache_dir\" = \""
+      << (dir / "beds").string() << "\"\n";
   ASSERT_EQ(run_sweep(dir / "s.toml", dir / "out"), 0);
   const std::string table = read_csv_without_timing(dir / "out" / "sweep.csv");
   const fs::path summary = dir / "out" / "cases" / "gap_over_d=2" / "summary.json";

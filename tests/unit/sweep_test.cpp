@@ -103,8 +103,7 @@ TEST_F(SweepFile, CasesOfOneNameAreRefused) {
   const std::string same_number = message("\"intruders.gap_over_d\" = [1, 1.0]\n");
   EXPECT_NE(same_number.find("get the directory name 'gap_over_d=1'"), std::string::npos)
       << same_number;
-  const std::string slash =
-      message("\"bed.cache_dir\" = [\"/tmp/x/beds\", \"/tmp/x_beds\"]\n");
+  const std::string slash = message("\"bed.cache_dir\" = [\"/tmp/x/beds\", \"/tmp/x_beds\"]\n");
   EXPECT_NE(slash.find("get the directory name"), std::string::npos) << slash;
   EXPECT_NE(slash.find("bed.cache_dir = /tmp/x/beds"), std::string::npos) << slash;
   EXPECT_NE(slash.find("bed.cache_dir = /tmp/x_beds"), std::string::npos) << slash;

@@ -362,9 +362,9 @@ TEST(Checkpoints, NonFiniteRecordsAreCorrupt) {
   // The grains against the config and the bed record.
   EXPECT_NO_THROW(check_grains(world, cfg, world.particles.size()));
   EXPECT_THROW(check_grains(world, cfg, 5), std::runtime_error);
-  EXPECT_THROW(check_grains(world, tiny_config({"particles.diameter=0.004"}),
-                            world.particles.size()),
-               std::runtime_error);
+  EXPECT_THROW(
+      check_grains(world, tiny_config({"particles.diameter=0.004"}), world.particles.size()),
+      std::runtime_error);
 }
 
 TEST(SnapshotFile, DamageAndOutOfRangeContactsAreBadFiles) {

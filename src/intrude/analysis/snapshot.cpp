@@ -74,7 +74,9 @@ namespace {
 constexpr std::uint64_t kSnapshotMagic01 = 0x3130504e53525449ull;  // "ITRSNP01": no seal
 constexpr std::uint64_t kSnapshotMagic = 0x3230504e53525449ull;    // "ITRSNP02", sealed
 
-bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 [[noreturn]] void corrupt(const std::string& what) {
   throw std::runtime_error("snapshot is corrupt (" + what + ")");
@@ -88,7 +90,8 @@ void check_snapshot(const Snapshot& s) {
     corrupt("particle arrays of different lengths");
   if (!std::isfinite(s.time) || !std::isfinite(s.depth)) corrupt("time or depth");
   for (std::size_t k = 0; k < n; ++k) {
-    if (s.id[k] != k) corrupt("particle " + std::to_string(k) + " has id " + std::to_string(s.id[k]));
+    if (s.id[k] != k)
+      corrupt("particle " + std::to_string(k) + " has id " + std::to_string(s.id[k]));
     if (!finite(s.position[k]) || !finite(s.velocity[k]) || !finite(s.angular_velocity[k]) ||
         !std::isfinite(s.radius[k]) || !(s.radius[k] > 0.0))
       corrupt("particle " + std::to_string(k) + " is not finite");

@@ -35,7 +35,9 @@ std::uint32_t crc_update(std::uint32_t crc, const char* data, std::size_t n) {
 // Passes everything written on to `dest`, counting the bytes and their CRC-32.
 class CrcBuf : public std::streambuf {
  public:
-  explicit CrcBuf(std::streambuf* dest) : dest_(dest) { setp(buf_.data(), buf_.data() + buf_.size()); }
+  explicit CrcBuf(std::streambuf* dest) : dest_(dest) {
+    setp(buf_.data(), buf_.data() + buf_.size());
+  }
   std::uint32_t crc() const { return crc_; }
   std::uint64_t count() const { return count_; }
 
@@ -129,8 +131,7 @@ void read_sealed(const fs::path& path, const std::function<bool(std::istream&)>&
   if (!in) throw BadFile(path, "cannot be opened" + errno_text());
   in.seekg(0, std::ios::end);
   const std::streamoff size = in.tellg();
-  const char* unsealed =
-      " (truncated, damaged, or written by an older intrude without a checksum)";
+  const char* unsealed = " (truncated, damaged, or written by an older intrude without a checksum)";
   if (size < static_cast<std::streamoff>(kSealTrailerBytes))
     throw BadFile(path, "too short for its checksum trailer" + std::string(unsealed));
   const auto content = static_cast<std::uint64_t>(size) - kSealTrailerBytes;

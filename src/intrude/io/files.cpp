@@ -98,7 +98,8 @@ std::string writable_directory_problem(const fs::path& dir) {
     at = at.parent_path();
   if (!fs::exists(at, ec)) at = ".";
   if (!fs::is_directory(at, ec))
-    return at == dir ? "is not a directory" : "cannot be made: '" + at.string() + "' is not a directory";
+    return at == dir ? "is not a directory"
+                     : "cannot be made: '" + at.string() + "' is not a directory";
   const fs::path probe =
       at / (".intrude-write-test." + std::to_string(static_cast<long>(getpid())));
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);

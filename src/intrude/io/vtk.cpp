@@ -185,12 +185,15 @@ void write_grid(const std::string& path, double time, const Grid& g) {
   xml += "  </UnstructuredGrid>\n";
   xml += "  <AppendedData encoding=\"raw\">\n   _";
 
-  write_atomically(path, [&](std::ostream& o) {
-    o << xml;
-    for (const DataArray* a : appended)
-      o.write(a->blob.data(), static_cast<std::streamsize>(a->blob.size()));
-    o << "\n  </AppendedData>\n</VTKFile>\n";
-  }, true);
+  write_atomically(
+      path,
+      [&](std::ostream& o) {
+        o << xml;
+        for (const DataArray* a : appended)
+          o.write(a->blob.data(), static_cast<std::streamsize>(a->blob.size()));
+        o << "\n  </AppendedData>\n</VTKFile>\n";
+      },
+      true);
 }
 
 void check_particle_arrays(const Snapshot& s) {
@@ -351,7 +354,8 @@ void write_pvd(const std::string& path,
     xml += "    <DataSet timestep=\"" + format_double(t) + "\" group=\"\" part=\"0\" file=\"" +
            xml_escape(file) + "\"/>\n";
   xml += "  </Collection>\n</VTKFile>\n";
-  write_atomically(path, [&](std::ostream& o) { o << xml; }, true);
+  write_atomically(
+      path, [&](std::ostream& o) { o << xml; }, true);
 }
 
 }  // namespace intrude

@@ -2,9 +2,9 @@
 #include "intrude/run/checkpoint.hpp"
 
 #include <cmath>
-#include <numbers>
 #include <istream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <ostream>
 #include <stdexcept>
 
@@ -135,9 +135,9 @@ bool read_intrusion_checkpoint(std::istream& in, const std::string& fingerprint,
   IntrusionResume r;
   get(in, r.state);
   const IntrusionState& st = r.state;
-  if (st.step > st.steps || !finite(st.depth0) || !finite(st.start_bottom_z) ||
-      !finite(st.work) || !finite(st.work_above_surface) || !finite(st.peak_force) ||
-      !finite(st.wall_time_before) || !finite(st.prev))
+  if (st.step > st.steps || !finite(st.depth0) || !finite(st.start_bottom_z) || !finite(st.work) ||
+      !finite(st.work_above_surface) || !finite(st.peak_force) || !finite(st.wall_time_before) ||
+      !finite(st.prev))
     corrupt("where the intrusion stood");
   get_vec(in, r.samples);
   for (const ForceSample& f : r.samples)

@@ -2,7 +2,9 @@
 // full state, lists and contact history, so that a restored run continues bit for bit; format
 // 04, the same without the motion state of tables, servos and free bodies, and 03, without the
 // bodies' orientation and motion state, are still read) and an FNV-1a checksum over every
-// evolving array.
+// evolving array. World::load checks what it reads (every index in range, every state value
+// finite) before anything is derived from it; the files around it are sealed by a CRC-32
+// (core/atomic_file.hpp).
 #include <cmath>
 #include <istream>
 #include <limits>
@@ -57,7 +59,9 @@ Vec3 anchor_of(const Shape& s) {
 }
 
 bool finite(double v) { return std::isfinite(v); }
-bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 bool finite(const Quat& q) {
   return std::isfinite(q.w) && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z);
 }
@@ -91,8 +95,8 @@ void World::check_loaded_lists() const {
   const std::size_t n = p.position.size();
   for (const std::size_t size :
        {p.velocity.size(), p.angular_velocity.size(), p.force.size(), p.torque.size(),
-        p.radius.size(), p.mass.size(), p.inv_mass.size(), p.inv_inertia.size(),
-        p.material.size(), p.id.size(), position_at_build_.size()})
+        p.radius.size(), p.mass.size(), p.inv_mass.size(), p.inv_inertia.size(), p.material.size(),
+        p.id.size(), position_at_build_.size()})
     if (size != n) corrupt("particle arrays of different lengths");
   if (n > std::numeric_limits<std::uint32_t>::max()) corrupt("particle count");
   if (!finite(time_) || time_ < 0.0 || !finite(settings.timestep) || settings.timestep <= 0.0 ||
@@ -103,9 +107,9 @@ void World::check_loaded_lists() const {
     if (p.id[k] >= n || seen[p.id[k]]++) corrupt("grain id " + std::to_string(p.id[k]));
     if (p.material[k] >= materials.size())
       corrupt("material index " + std::to_string(p.material[k]));
-    if (!(p.radius[k] > 0.0) || !finite(p.radius[k]) || !(p.mass[k] > 0.0) ||
-        !finite(p.mass[k]) || !(p.inv_mass[k] >= 0.0) || !finite(p.inv_mass[k]) ||
-        !(p.inv_inertia[k] >= 0.0) || !finite(p.inv_inertia[k]))
+    if (!(p.radius[k] > 0.0) || !finite(p.radius[k]) || !(p.mass[k] > 0.0) || !finite(p.mass[k]) ||
+        !(p.inv_mass[k] >= 0.0) || !finite(p.inv_mass[k]) || !(p.inv_inertia[k] >= 0.0) ||
+        !finite(p.inv_inertia[k]))
       corrupt("radius or mass of grain " + std::to_string(p.id[k]));
   }
   check_finite(p.position, "position of slot");
