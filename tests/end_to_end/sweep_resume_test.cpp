@@ -15,6 +15,8 @@
 #include <sstream>
 #include <thread>
 
+#include "intrude/io/files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -183,6 +185,28 @@ TEST(Sweep, DamagedSummaryIsSetAsideAndRunAgain) {
   std::ofstream(summary, std::ios::trunc) << "{}";
   ASSERT_EQ(run_sweep(dir / "s.toml", dir / "out"), 0);
   EXPECT_EQ(read_csv_without_timing(dir / "out" / "sweep.csv"), table);
+  fs::remove_all(dir);
+}
+
+// A second sweep on a sweep directory in use is refused (exit 2), naming it and the holder.
+TEST(Sweep, SecondSweepOnTheSameDirectoryIsRefused) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("intrude_sweep_busy_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "out");
+  std::ofstream(dir / "tiny.toml") << "[particles]\ndiameter = 0.006\n";
+  write_sweep(dir, "s.toml", dir / "beds");
+  intrude::FileLock held;
+  ASSERT_TRUE(held.try_lock(dir / "out" / ".lock"));
+  const std::string cmd = std::string(INTRUDE_BINARY) + " sweep " + (dir / "s.toml").string() +
+                          " --out " + (dir / "out").string() + " > " + (dir / "log").string() +
+                          " 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 2);
+  const std::string expected = (dir / "out").string() +
+                               "' is in use by another intrude sweep (PID " +
+                               std::to_string(getpid()) + ")";
+  EXPECT_NE(slurp(dir / "log").find(expected), std::string::npos) << slurp(dir / "log");
+  EXPECT_FALSE(fs::exists(dir / "out" / "cases" / "gap_over_d=0"));
   fs::remove_all(dir);
 }
 
