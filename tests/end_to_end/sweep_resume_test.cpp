@@ -194,7 +194,9 @@ TEST(Sweep, SecondSweepOnTheSameDirectoryIsRefused) {
       fs::temp_directory_path() / ("intrude_sweep_busy_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir / "out");
-  std::ofstream(dir / "tiny.toml") << "[particles]\ndiameter = 0.006\n";
+  std::ofstream(dir / "tiny.toml")  // small, should the sweep run after all
+      << "[particles]\ndiameter = 0.006\n[container]\nsize = [0.06, 0.05]\nfill_height = 0.03\n"
+         "[intruders]\ndepth = 0.005\n[output]\nsnapshots = false\n";
   write_sweep(dir, "s.toml", dir / "beds");
   intrude::FileLock held;
   ASSERT_TRUE(held.try_lock(dir / "out" / ".lock"));
