@@ -17,6 +17,7 @@
 #include <sstream>
 #include <thread>
 
+#include "../support/scratch_dir.hpp"
 #include "intrude/io/config.hpp"
 #include "intrude/io/files.hpp"
 #include "intrude/run/outputs.hpp"
@@ -177,9 +178,7 @@ void flip_middle_byte(const fs::path& file) {
 // set aside and prepared anew, by a run that first waits for the bed's lock; both end with the
 // results of the undamaged run.
 TEST(RunFiles, DamagedCheckpointAndCachedBedAreSetAsideAndRebuilt) {
-  const fs::path dir = fs::temp_directory_path() / ("intrude_damaged_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = intrude::testing::scratch_dir("damaged");
   std::ofstream(dir / "tiny.toml")
       << kTiny << "[bed]\ncache_dir = \"" << (dir / "beds").string() << "\"\n";
   ASSERT_EQ(wait_exit(spawn(args_for(dir / "tiny.toml", dir / "whole"))), 0);
@@ -222,19 +221,16 @@ TEST(RunFiles, DamagedCheckpointAndCachedBedAreSetAsideAndRebuilt) {
 
 // A second run on an output directory in use is refused (exit 2) naming it and the holder.
 TEST(RunFiles, SecondRunOnTheSameOutIsRefused) {
-  const fs::path dir = fs::temp_directory_path() / ("intrude_busy_" + std::to_string(getpid()));
-  fs::remove_all(dir);
+  const fs::path dir = intrude::testing::scratch_dir("busy");
   fs::create_directories(dir / "out");
   std::ofstream(dir / "tiny.toml") << kTiny << "[bed]\ncache = false\n";
   intrude::FileLock held;
   ASSERT_TRUE(held.try_lock(dir / "out" / ".lock"));
   const fs::path log = dir / "log";
   EXPECT_EQ(wait_exit(spawn(args_for(dir / "tiny.toml", dir / "out"), log.string())), 2);
-  EXPECT_NE(
-      slurp(log).find("'" + (dir / "out").string() + "' is in use by another intrude run (PID " +
-                      std::to_string(getpid()) + ")"),
-      std::string::npos)
-      << slurp(log);
+  const std::string expected = (dir / "out").string() + "' is in use by another intrude run (PID " +
+                               std::to_string(getpid()) + ")";
+  EXPECT_NE(slurp(log).find(expected), std::string::npos) << slurp(log);
   EXPECT_EQ(count_files(dir / "out", ""), 1);  // .lock only
   fs::remove_all(dir);
 }
@@ -242,10 +238,7 @@ TEST(RunFiles, SecondRunOnTheSameOutIsRefused) {
 // An output directory or bed cache that cannot be written is a config error (exit 2) before
 // anything is prepared or written.
 TEST(RunFiles, UnwritableLocationsAreFoundBeforeTheFirstStep) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("intrude_unwritable_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = intrude::testing::scratch_dir("unwritable");
   std::ofstream(dir / "file") << "x";  // a directory cannot be made under a file
   std::ofstream(dir / "tiny.toml")
       << kTiny << "[bed]\ncache_dir = \"" << (dir / "file" / "beds").string() << "\"\n";
@@ -268,9 +261,7 @@ TEST(RunFiles, UnwritableLocationsAreFoundBeforeTheFirstStep) {
 // Checkpoints that cannot be written (here: larger than the file size limit, as on a full disk)
 // are warnings: the run ends with its results and leaves no temporary file.
 TEST(RunFiles, FailedCheckpointWritesAreWarnings) {
-  const fs::path dir = fs::temp_directory_path() / ("intrude_full_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = intrude::testing::scratch_dir("full");
   std::ofstream(dir / "tiny.toml") << kTiny << "[bed]\ncache = false\n";
   const fs::path log = dir / "log";
   ASSERT_EQ(wait_exit(spawn(args_for(dir / "tiny.toml", dir / "out"), log.string(), 200000)), 0)

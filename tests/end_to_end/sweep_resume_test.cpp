@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "../support/scratch_dir.hpp"
 #include "intrude/io/files.hpp"
 
 namespace {
@@ -139,10 +140,7 @@ TEST(Sweep, ReuseCopiesIdenticalCasesOnly) {
 // Seven kinds of damaged summary.json of one case: `--collect` names it, sets it aside and
 // writes sweep.csv of the good case; the next sweep runs the case again, to the same table.
 TEST(Sweep, DamagedSummaryIsSetAsideAndRunAgain) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("intrude_sweep_damaged_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = intrude::testing::scratch_dir("sweep_damaged");
   std::ofstream(dir / "tiny.toml")
       << "[particles]\ndiameter = 0.006\n[container]\nsize = [0.06, 0.05]\nfill_height = 0.03\n"
          "[intruders]\ndepth = 0.01\n[run]\noutput_every = 20\n[output]\nsnapshots = false\n";
@@ -190,9 +188,7 @@ TEST(Sweep, DamagedSummaryIsSetAsideAndRunAgain) {
 
 // A second sweep on a sweep directory in use is refused (exit 2), naming it and the holder.
 TEST(Sweep, SecondSweepOnTheSameDirectoryIsRefused) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("intrude_sweep_busy_" + std::to_string(getpid()));
-  fs::remove_all(dir);
+  const fs::path dir = intrude::testing::scratch_dir("sweep_busy");
   fs::create_directories(dir / "out");
   std::ofstream(dir / "tiny.toml")  // small, should the sweep run after all
       << "[particles]\ndiameter = 0.006\n[container]\nsize = [0.06, 0.05]\nfill_height = 0.03\n"

@@ -14,6 +14,7 @@
 #include <limits>
 #include <sstream>
 
+#include "../support/scratch_dir.hpp"
 #include "../support/tiny_bed.hpp"
 #include "intrude/analysis/snapshot.hpp"
 #include "intrude/core/atomic_file.hpp"
@@ -30,14 +31,6 @@ namespace fs = std::filesystem;
 
 using testing::poured;
 using testing::tiny_config;
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("intrude_trusted_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -67,7 +60,7 @@ std::string read_blob(const fs::path& p) {
 }
 
 TEST(SealedFile, ReadsBackAndFindsEveryFlippedByteAndEveryCut) {
-  const fs::path dir = fresh_dir("seal");
+  const fs::path dir = testing::scratch_dir("trusted_seal");
   const fs::path f = dir / "blob";
   std::string blob;
   for (int k = 0; k < 200; ++k) blob.push_back(static_cast<char>(k * 7));
@@ -89,7 +82,7 @@ TEST(SealedFile, ReadsBackAndFindsEveryFlippedByteAndEveryCut) {
 }
 
 TEST(SealedFile, AFileWithoutSealIsRefusedNamingPathAndReason) {
-  const fs::path dir = fresh_dir("unsealed");
+  const fs::path dir = testing::scratch_dir("trusted_unsealed");
   const fs::path f = dir / "old.bed";
   std::stringstream plain;
   binary::put_string(plain, std::string(100, 'x'));
@@ -106,7 +99,7 @@ TEST(SealedFile, AFileWithoutSealIsRefusedNamingPathAndReason) {
 }
 
 TEST(SealedFile, ParseErrorsAndUnreadContentAreBadFiles) {
-  const fs::path dir = fresh_dir("parse");
+  const fs::path dir = testing::scratch_dir("trusted_parse");
   const fs::path f = dir / "two";
   write_sealed(f, [&](std::ostream& o) {
     binary::put_string(o, "first");
@@ -126,7 +119,7 @@ TEST(SealedFile, ParseErrorsAndUnreadContentAreBadFiles) {
 }
 
 TEST(AtomicWrite, AFailedWriteLeavesTheOldFileAndNoTemporary) {
-  const fs::path dir = fresh_dir("atomic");
+  const fs::path dir = testing::scratch_dir("trusted_atomic");
   const fs::path f = dir / "summary.json";
   write_text_atomically(f, "old\n");
   EXPECT_THROW(write_atomically(f,
@@ -145,7 +138,7 @@ TEST(AtomicWrite, AFailedWriteLeavesTheOldFileAndNoTemporary) {
 }
 
 TEST(SetAside, RenamesNeverDeletes) {
-  const fs::path dir = fresh_dir("aside");
+  const fs::path dir = testing::scratch_dir("trusted_aside");
   const fs::path f = dir / "intrusion.checkpoint";
   spit(f, "one");
   const fs::path a = set_aside(f);
@@ -275,7 +268,7 @@ TEST(WorldLoad, EveryDamagedWordIsRefusedOrHarmless) {
 }
 
 TEST(BedCache, EntriesAreCheckedAgainstTheConfigAndTheirMetadata) {
-  const fs::path dir = fresh_dir("cache");
+  const fs::path dir = testing::scratch_dir("trusted_cache");
   const RunConfig cfg = tiny_config({"bed.cache=true", "bed.cache_dir=\"" + dir.string() + "\""});
   const BedCacheEntry e = bed_cache_entry(cfg);
   const World a = poured(cfg, 50);
@@ -368,7 +361,7 @@ TEST(Checkpoints, NonFiniteRecordsAreCorrupt) {
 }
 
 TEST(SnapshotFile, DamageAndOutOfRangeContactsAreBadFiles) {
-  const fs::path dir = fresh_dir("snap");
+  const fs::path dir = testing::scratch_dir("trusted_snap");
   const fs::path f = dir / "rest.snap";
   Snapshot s;
   s.label = "rest";
@@ -399,7 +392,7 @@ TEST(SnapshotFile, DamageAndOutOfRangeContactsAreBadFiles) {
 }
 
 TEST(FileLock, OneHolderAtATimeWhoWritesItsPid) {
-  const fs::path dir = fresh_dir("lock");
+  const fs::path dir = testing::scratch_dir("trusted_lock");
   FileLock a, b;
   ASSERT_TRUE(a.try_lock(dir / ".lock"));
   EXPECT_FALSE(b.try_lock(dir / ".lock"));
@@ -413,7 +406,7 @@ TEST(FileLock, OneHolderAtATimeWhoWritesItsPid) {
 }
 
 TEST(WritableDirectory, FoundBeforeAnythingIsMade) {
-  const fs::path dir = fresh_dir("writable");
+  const fs::path dir = testing::scratch_dir("trusted_writable");
   EXPECT_EQ(writable_directory_problem(dir), "");
   EXPECT_EQ(writable_directory_problem(dir / "a" / "b"), "");
   EXPECT_FALSE(fs::exists(dir / "a"));  // nothing made
