@@ -1,8 +1,13 @@
 // The subcommands of the `intrude` tool.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
+
+namespace intrude {
+class FileLock;
+}
 
 namespace intrude::app {
 
@@ -13,6 +18,9 @@ struct RunOptions {
   bool quiet = false;
 };
 int run_command(const RunOptions& o);
+// `out` checked for writing, made and locked for this process (a second run on it is refused,
+// a ConfigError), with the leftovers of killed writers removed.
+std::filesystem::path locked_output_directory(const std::filesystem::path& out, FileLock& lock);
 // `intrude rft`: RFT predictions of a run config's bodies (same options as run).
 int rft_command(const RunOptions& o);
 

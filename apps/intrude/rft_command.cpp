@@ -47,7 +47,7 @@ double free_surface(const RunConfig& cfg, std::string& source) {
   const BedCacheEntry entry = bed_cache_entry(cfg);
   if (cfg.bed.cache && bed_cache_has(entry)) {
     World world = make_container(cfg);
-    load_cached_bed(entry, world);
+    load_cached_bed(entry, cfg, world);
     source = "the cached bed " + entry.bed.string();
     return measure_bed(world.particles, cfg.container, cfg.particles.mean_diameter(),
                        cfg.bed.wall_margin_over_d * cfg.particles.mean_diameter())
@@ -111,6 +111,8 @@ int rft_command(const RunOptions& o) {
   const fs::path out = o.out.empty()
                            ? fs::path("runs") / (fs::path(o.config).stem().string() + "-rft")
                            : fs::path(o.out);
+  FileLock lock;
+  locked_output_directory(out, lock);
   fs::create_directories(out / "bodies");
   const rft::Prediction p = rft::predict(cfg, rb, surface);
   for (const BodyRecord& b : p.bodies)

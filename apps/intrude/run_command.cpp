@@ -188,27 +188,14 @@ bool settled_bed(const RunConfig& cfg, World& world, BedStats& stats, ProgressPr
 // to write its results or its bed stops now, with nothing written (a config error), not after
 // hours of bed preparation. A second run on the same directory is refused.
 fs::path output_directory(const RunOptions& o, const RunConfig& cfg, FileLock& lock) {
-  const fs::path out =
-      o.out.empty() ? fs::path("runs") / fs::path(o.config).stem() : fs::path(o.out);
   if (cfg.bed.cache) {
     const fs::path cache = bed_cache_directory(cfg.bed.cache_dir);
     if (const std::string why = writable_directory_problem(cache); !why.empty())
       throw ConfigError("config error: the bed cache directory '" + cache.string() + "' " + why +
                         " (bed.cache_dir; or bed.cache = false)");
   }
-  if (const std::string why = writable_directory_problem(out); !why.empty())
-    throw ConfigError("the output directory '" + out.string() + "' " + why);
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec || !fs::is_directory(out))
-    throw ConfigError("cannot create the output directory '" + out.string() + "'" +
-                      (ec ? ": " + ec.message() : ""));
-  if (!lock.try_lock(out / ".lock"))
-    throw ConfigError("the output directory '" + out.string() +
-                      "' is in use by another intrude run (PID " + lock_holder(out / ".lock") +
-                      "); wait for it to end or choose another --out");
-  for (const char* sub : {"", "snapshots", "bodies"}) remove_leftovers(out / sub);
-  return out;
+  return locked_output_directory(
+      o.out.empty() ? fs::path("runs") / fs::path(o.config).stem() : fs::path(o.out), lock);
 }
 
 void warn_about_packing(const RunConfig& cfg, const BedStats& bed) {
@@ -330,6 +317,22 @@ int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, b
 }
 
 }  // namespace
+
+fs::path locked_output_directory(const fs::path& out, FileLock& lock) {
+  if (const std::string why = writable_directory_problem(out); !why.empty())
+    throw ConfigError("the output directory '" + out.string() + "' " + why);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec || !fs::is_directory(out))
+    throw ConfigError("cannot create the output directory '" + out.string() + "'" +
+                      (ec ? ": " + ec.message() : ""));
+  if (!lock.try_lock(out / ".lock"))
+    throw ConfigError("the output directory '" + out.string() +
+                      "' is in use by another intrude run (PID " + lock_holder(out / ".lock") +
+                      "); wait for it to end or choose another --out");
+  for (const char* sub : {"", "snapshots", "bodies"}) remove_leftovers(out / sub);
+  return out;
+}
 
 int run_command(const RunOptions& o) {
   const RunConfig cfg = load_run_config(o.config, o.overrides);  // validated before any output
