@@ -50,6 +50,24 @@ TEST(SweepResults, CaseRowSplitsCurveAndSeed) {
   EXPECT_EQ(r.wall_time, 12.5);
 }
 
+// A case that is a run of [[intruders]] (a "bodies" array, no work_J): its W is the sum of its
+// bodies' work, and it has no rods' reference area (its W/A column stays empty).
+TEST(SweepResults, BodiesRunRowSumsTheBodiesWork) {
+  const json s = {{"bodies", {{{"name", "a"}, {"work_J", 0.25}}, {{"name", "b"}, {"work_J", 0.5}}}},
+                  {"particles", 500},
+                  {"wall_time_s", 3.0},
+                  {"config",
+                   {{"particles", {{"diameter", 0.006}}},
+                    {"run", {{"duration", 0.1}}},
+                    {"intruders", {{{"name", "a"}, {"shape", "plate"}}}}}}};
+  const CaseResult r = case_result(make_case("p", {{"bed.seed", "1"}}), s);
+  EXPECT_DOUBLE_EQ(r.work, 0.75);
+  EXPECT_EQ(r.area, 0.0);
+  const auto curves = analyze_curves({r});
+  const std::string csv = sweep_csv({"bed.seed"}, {r}, curves);
+  EXPECT_NE(csv.find(",0.75,1,1,,500,"), std::string::npos) << csv;
+}
+
 TEST(SweepResults, MeanAndSpreadOverSeedsAtEachGap) {
   // Gaps equal up to rounding (3 written as 0.012 / 0.004) are one point.
   const std::vector<CurvePoint> p =
@@ -110,9 +128,9 @@ TEST(SweepResults, CurvesAndCsv) {
 TEST(SweepResults, NoGapBeyondThePlateauStartIsNoPlateau) {
   std::vector<CaseResult> rows;
   for (int g : {1, 3, 5})
-    rows.push_back(case_result(make_case(fmt::format("g{}", g), {{"intruders.gap_over_d",
-                                                                  fmt::format("{}", g)}}),
-                               summary(g * 0.004, 0.004, 0.1 * g)));
+    rows.push_back(case_result(
+        make_case(fmt::format("g{}", g), {{"intruders.gap_over_d", fmt::format("{}", g)}}),
+        summary(g * 0.004, 0.004, 0.1 * g)));
   const json all = curves_json(analyze_curves(rows)).at("all");
   EXPECT_TRUE(all.at("plateau_J").is_null()) << all.dump();
   EXPECT_TRUE(all.at("peak_over_plateau").is_null()) << all.dump();

@@ -22,10 +22,16 @@ CaseResult case_result(const SweepCase& c, const json& summary) {
   r.varied = c.varied;
   const json& cfg = summary.at("config");
   r.gap_over_d = gap_over_d_of(cfg);
-  r.work = summary.at("work_J").get<double>();
-  const json& in = cfg.at("intruders");
-  r.area = rod_reference_area(in.at("shape") == "square", in.at("width").get<double>(),
-                              in.at("length").get<double>());
+  if (summary.contains("bodies")) {
+    // A run of [[intruders]]: the work of all its bodies; no rods, so no reference area (0).
+    r.work = 0.0;
+    for (const json& b : summary.at("bodies")) r.work += b.at("work_J").get<double>();
+  } else {
+    r.work = summary.at("work_J").get<double>();
+    const json& in = cfg.at("intruders");
+    r.area = rod_reference_area(in.at("shape") == "square", in.at("width").get<double>(),
+                                in.at("length").get<double>());
+  }
   r.particles = summary.at("particles").get<std::size_t>();
   r.wall_time = summary.at("wall_time_s").get<double>();
   for (const auto& [k, v] : c.varied) {
@@ -93,8 +99,9 @@ std::string sweep_csv(const std::vector<std::string>& keys, const std::vector<Ca
     csv += r.name;
     for (const auto& k : keys) csv += "," + r.varied.at(k);
     const bool peak = std::fabs(r.gap_over_d - cs.peak_gap_over_d) < 1e-9;
-    csv += fmt::format(",{:.6g},{:.9g},{:.6g},{},{:.6g},{},{:.4g}\n", r.gap_over_d, r.work,
-                       r.work / cs.w_star, peak ? 1 : 0, r.work / r.area, r.particles, r.wall_time);
+    const std::string per_area = r.area > 0.0 ? fmt::format("{:.6g}", r.work / r.area) : "";
+    csv += fmt::format(",{:.6g},{:.9g},{:.6g},{},{},{},{:.4g}\n", r.gap_over_d, r.work,
+                       r.work / cs.w_star, peak ? 1 : 0, per_area, r.particles, r.wall_time);
   }
   return csv;
 }
@@ -105,12 +112,13 @@ json curves_json(const std::map<std::string, CurveResult>& curves) {
     const CurveSummary& cs = c.summary;
     json points = json::array();
     for (const auto& p : c.points)
-      points.push_back({{"gap_over_d", p.gap_over_d},
-                        {"work_J", p.work},
-                        {"work_std_J", p.spread},
-                        {"seeds", p.seeds},
-                        {"W_over_Wstar", p.work / cs.w_star},
-                        {"W_over_A_J_per_m2", p.work / c.area}});
+      points.push_back(
+          {{"gap_over_d", p.gap_over_d},
+           {"work_J", p.work},
+           {"work_std_J", p.spread},
+           {"seeds", p.seeds},
+           {"W_over_Wstar", p.work / cs.w_star},
+           {"W_over_A_J_per_m2", c.area > 0.0 ? json(p.work / c.area) : json(nullptr)}});
     // No gap beyond the plateau's start: no plateau (null), not a plateau of 0 J.
     const bool plateau = cs.plateau_points > 0;
     json& curve = out[name.empty() ? "all" : name];
@@ -121,13 +129,13 @@ json curves_json(const std::map<std::string, CurveResult>& curves) {
              {"plateau_points", cs.plateau_points},
              {"plateau_from_gap_over_d", kPlateauFromGapOverD},
              {"peak_over_plateau", plateau ? json(cs.peak_over_plateau) : json(nullptr)},
-             {"W_star_over_A_J_per_m2", cs.w_star / c.area},
+             {"W_star_over_A_J_per_m2", c.area > 0.0 ? json(cs.w_star / c.area) : json(nullptr)},
              {"reference_area_m2", c.area},
              {"seed_peaks_gap_over_d", c.seed_peaks},
              {"points", points}};
     if (!plateau)
-      curve["plateau_note"] =
-          fmt::format("no plateau: no gap of this curve lies beyond s/d = {}", kPlateauFromGapOverD);
+      curve["plateau_note"] = fmt::format("no plateau: no gap of this curve lies beyond s/d = {}",
+                                          kPlateauFromGapOverD);
   }
   return out;
 }

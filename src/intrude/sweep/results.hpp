@@ -24,7 +24,7 @@ struct CaseResult {
   std::string seed;   // value text of bed.seed if it is varied, else ""
   double gap_over_d = 0.0;
   double work = 0.0;  // J
-  double area = 0.0;  // m^2, rod_reference_area
+  double area = 0.0;  // m^2, rod_reference_area (0: a run of [[intruders]], no rods)
   std::size_t particles = 0;
   double wall_time = 0.0;  // s
 };
