@@ -135,7 +135,8 @@ def case_alpha(case):
             "gamma_deg": round(math.degrees(gamma), 3) + 0.0,
             "seed": cfg["bed"]["seed"], "speed_m_s": float(f"{speed:.4g}"), "alpha_z_N_m3": az,
             "alpha_z_err_N_m3": az_err, "alpha_x_N_m3": axm, "alpha_x_err_N_m3": ax_err,
-            "samples": n, "centre_depth_min_m": float(zc[keep].min()),
+            "samples": n, "particle_steps": summary["particles"] * summary["steps"],
+            "wall_time_s": summary["wall_time_s"], "centre_depth_min_m": float(zc[keep].min()),
             "centre_depth_max_m": float(zc[keep].max()), "case": case.name}
 
 
@@ -169,7 +170,9 @@ def analyze(a):
                       "alpha_x_N_m3": float(ax.mean()), "alpha_x_err_N_m3": ex,
                       "samples": sum(r["samples"] for r in rs)})
     ref = [t for t in table if abs(t["beta_deg"]) < 1e-6 and abs(t["gamma_deg"] - 90) < 1e-6]
-    result = {"cases": len(rows), "cells": len(table)}
+    result = {"cases": len(rows), "cells": len(table),
+              "particle_steps": sum(r["particle_steps"] for r in rows),
+              "wall_time_s": sum(r["wall_time_s"] for r in rows)}
     if ref:
         zeta, zeta_err = ref[0]["alpha_z_N_m3"], ref[0]["alpha_z_err_N_m3"]
         result.update({"zeta_N_m3": zeta, "zeta_err_N_m3": zeta_err})
@@ -222,7 +225,10 @@ def draw(table, zeta, path):
         gz, gx = li_generic(bb, gg)
         gen = gz if comp == "z" else gx
         lim = max(np.nanmax(np.abs(dem)), np.abs(gen).max())
-        for col, (data, title, ext) in enumerate(((dem, "DEM", [bs[0], bs[-1], gs[0], gs[-1]]),
+        db = (bs[-1] - bs[0]) / max(1, len(bs) - 1)
+        dg = (gs[-1] - gs[0]) / max(1, len(gs) - 1)
+        cells = [bs[0] - db / 2, bs[-1] + db / 2, gs[0] - dg / 2, gs[-1] + dg / 2]
+        for col, (data, title, ext) in enumerate(((dem, "DEM", cells),
                                                   (gen, "generic (Li et al. 2013)",
                                                    [-90, 90, -90, 90]))):
             ax = axes[row, col]
