@@ -721,10 +721,11 @@ const KeyRelation kRelations[] = {
            c.bodies.empty() ? "intrusion" : "bodies", e.run_steps);
        if (ids)
          fail("container",
-              fmt::format("size [{}, {}], fill_height {}", c.container.size_x,
-                          c.container.size_y, c.container.fill_height),
-              estimate + ": more grains than the 2^32 - 1 particle ids (container.size, "
-                         "container.fill_height, particles.diameter or bed.particle_count)");
+              fmt::format("size [{}, {}], fill_height {}", c.container.size_x, c.container.size_y,
+                          c.container.fill_height),
+              estimate +
+                  ": more grains than the 2^32 - 1 particle ids (container.size, "
+                  "container.fill_height, particles.diameter or bed.particle_count)");
        fail("run.allow_large", "false",
             estimate + ", past the limits of " + over +
                 ": check container.size, container.fill_height, particles.diameter, "

@@ -263,8 +263,9 @@ Scene parse_scene(const std::string& toml_text, const std::string& source) {
 
 Scene load_scene(const std::string& path) {
   if (std::filesystem::is_directory(path))
-    throw ConfigError("scene error: '" + shorten(path) +
-                      "' is a directory; give a scene file, e.g. examples/verify/head_on_wall.toml");
+    throw ConfigError(
+        "scene error: '" + shorten(path) +
+        "' is a directory; give a scene file, e.g. examples/verify/head_on_wall.toml");
   std::ifstream in(path);
   if (!in) throw ConfigError("scene error: cannot read scene file '" + path + "'");
   std::stringstream s;

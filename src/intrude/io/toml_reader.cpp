@@ -50,7 +50,8 @@ toml::table parse_toml(const std::string& text, const std::string& source, const
 }
 
 void fail(const std::string& key, const std::string& value, const std::string& allowed) {
-  throw ConfigError(fmt::format("config error: {} = {}: {}", shorten(key), shorten(value), allowed));
+  throw ConfigError(
+      fmt::format("config error: {} = {}: {}", shorten(key), shorten(value), allowed));
 }
 
 std::string shorten(std::string_view text) {

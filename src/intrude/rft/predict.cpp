@@ -105,9 +105,7 @@ Prediction predict(const RunConfig& cfg, RftBodies& rb, double surface_height) {
     res.bodies[k].samples.push_back(prev[k]);
     res.bodies[k].max_depth = prev[k].depth;
   }
-  const std::uint64_t max_steps =
-      cfg.run.duration > 0.0 ? static_cast<std::uint64_t>(std::ceil(cfg.run.duration / dt - 1e-9))
-                             : std::numeric_limits<std::uint64_t>::max();
+  const std::uint64_t max_steps = steps_for(cfg.run.duration, dt);
   std::uint64_t step = 0;
   bool done = false;
   while (!done && step < max_steps) {
@@ -115,15 +113,9 @@ Prediction predict(const RunConfig& cfg, RftBodies& rb, double surface_height) {
     time += dt;
     ++step;
     for (std::size_t k = 0; k < nb; ++k) {
-      const Body& b = rb.bodies[k];
       BodySample cur = sample(k, 0.0);
-      const Vec3 mean_f = 0.5 * (prev[k].force + cur.force);
-      const Vec3 mean_t = 0.5 * (prev[k].torque + cur.torque);
-      cur.work = prev[k].work - dot(mean_f, b.reference - prev[k].position) -
-                 dot(mean_t, dt * b.angular_velocity);
       BodyRecord& rec = res.bodies[k];
-      rec.peak_force = std::max(rec.peak_force, norm(cur.force));
-      rec.max_depth = std::max(rec.max_depth, cur.depth);
+      record_step(rec, prev[k], cur, dt);
       if (rb.depth_limit[k] > 0.0 && cur.depth >= rb.depth_limit[k]) {
         done = true;
         res.stopped_by = "depth of " + rec.name;

@@ -413,8 +413,7 @@ void settle(World& world, const RunConfig& cfg, double min_time, double t0, cons
     if (what.empty() && !std::isfinite(ratio)) what = "the kinetic energy is not finite";
     if (!what.empty())
       fail_runaway(fmt::format("the bed preparation (phase {})", phase), world.time(),
-                   world.steps_done(),
-                   what,
+                   world.steps_done(), what,
                    "an overlapping start or too large a run.timestep; the bed's checkpoint (a "
                    ".partial file) holds the state of the last check before this, and a rerun "
                    "resumes from it: lower run.timestep (another config prepares another bed)");

@@ -22,6 +22,20 @@ double depth_of(const Body& b, double surface_height) { return surface_height - 
 
 }  // namespace
 
+void record_step(BodyRecord& rec, const BodySample& prev, BodySample& cur, double dt) {
+  const Vec3 mean_f = 0.5 * (prev.force + cur.force);
+  const Vec3 mean_t = 0.5 * (prev.torque + cur.torque);
+  cur.work = prev.work - dot(mean_f, cur.position - prev.position) -
+             dot(mean_t, dt * cur.angular_velocity);
+  rec.peak_force = std::max(rec.peak_force, norm(cur.force));
+  rec.max_depth = std::max(rec.max_depth, cur.depth);
+}
+
+std::uint64_t steps_for(double duration, double dt) {
+  return duration > 0.0 ? static_cast<std::uint64_t>(std::ceil(duration / dt - 1e-9))
+                        : std::numeric_limits<std::uint64_t>::max();
+}
+
 Body make_body(const BodySpec& spec, std::uint32_t material, double time) {
   Body b;
   b.name = spec.name;
@@ -258,9 +272,7 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
       res.bodies[k].samples.push_back(prev[k]);
       res.bodies[k].max_depth = prev[k].depth;
     }
-  const std::uint64_t max_steps =
-      cfg.run.duration > 0.0 ? static_cast<std::uint64_t>(std::ceil(cfg.run.duration / dt - 1e-9))
-                             : std::numeric_limits<std::uint64_t>::max();
+  const std::uint64_t max_steps = steps_for(cfg.run.duration, dt);
   const auto every = static_cast<std::uint64_t>(cfg.run.output_every);
   const GrainBounds bounds =
       container_bounds(cfg.container, cfg.particles.largest_diameter(), world);
@@ -280,16 +292,9 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
     for (std::size_t k = 0; k < nb; ++k) {
       const Body& b = world.bodies[placed.body[k]];
       finite_force &= std::isfinite(b.force.x + b.force.y + b.force.z);
-      // Trapezoid of the power over the step: the mean force times the reference's move and
-      // the mean torque times the turn.
-      const Vec3 mean_f = 0.5 * (prev[k].force + b.force);
-      const Vec3 mean_t = 0.5 * (prev[k].torque + b.torque);
-      const double w = prev[k].work - dot(mean_f, b.reference - prev[k].position) -
-                       dot(mean_t, dt * b.angular_velocity);
-      const BodySample cur = sample(k, w);
+      BodySample cur = sample(k, 0.0);
       BodyRecord& rec = res.bodies[k];
-      rec.peak_force = std::max(rec.peak_force, norm(cur.force));
-      rec.max_depth = std::max(rec.max_depth, cur.depth);
+      record_step(rec, prev[k], cur, dt);
       const double limit = cfg.bodies[k].depth;
       if (limit > 0.0 && cur.depth >= limit) {
         done = true;

@@ -47,6 +47,13 @@ struct BodiesResult {
   StageTimes stage_times;
 };
 
+// After a step from prev to cur: cur.work from the trapezoid of the power (the mean force times
+// the reference point's move, the mean torque times the turn w dt, w = cur.angular_velocity),
+// and the record's peak force and deepest point.
+void record_step(BodyRecord& rec, const BodySample& prev, BodySample& cur, double dt);
+// Steps of a run of `duration` s at dt (no limit when duration is 0).
+std::uint64_t steps_for(double duration, double dt);
+
 // The body a spec describes (shape, orientation, material index, motion starting at `time`),
 // with its reference point at (x, y, 0) of the spec's position; place_on_surface lifts it.
 Body make_body(const BodySpec& spec, std::uint32_t material, double time);

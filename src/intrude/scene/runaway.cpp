@@ -9,7 +9,9 @@ namespace intrude {
 
 namespace {
 
-bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 bool inside(const Vec3& x, const GrainBounds& b) {
   return x.x >= b.lo.x && x.x <= b.hi.x && x.y >= b.lo.y && x.y <= b.hi.y && x.z >= b.lo.z &&
@@ -63,8 +65,8 @@ std::string runaway_body(const World& w) {
 
 void fail_runaway(std::string_view run, double time, std::uint64_t step, const std::string& what,
                   std::string_view advice) {
-  throw RunawayError(fmt::format("{} ran away at t = {:.9g} s (step {}): {}; {}", run, time, step,
-                                 what, advice));
+  throw RunawayError(
+      fmt::format("{} ran away at t = {:.9g} s (step {}): {}; {}", run, time, step, what, advice));
 }
 
 void check_runaway(const World& w, const GrainBounds& bounds, std::string_view run, double time,
