@@ -107,16 +107,16 @@ TEST_F(EndToEnd, BadInputFailsCleanly) {
     EXPECT_EQ(run(std::string(command) + " " + dir_.string() + " --out " + out.string()), 2)
         << command;
   // Past the limits of the estimate made before anything runs.
-  EXPECT_EQ(run("run " + config_.string() + kTiny + " --set run.timestep=1e-300 --out " +
-                out.string()),
-            2);
+  EXPECT_EQ(
+      run("run " + config_.string() + kTiny + " --set run.timestep=1e-300 --out " + out.string()),
+      2);
   EXPECT_FALSE(fs::exists(out));
 }
 
 TEST_F(EndToEnd, UsageErrorsExitTwo) {
-  EXPECT_EQ(run("run"), 2);                                     // the config is missing
-  EXPECT_EQ(run("run " + config_.string() + " --bogus"), 2);    // an unknown option
-  EXPECT_EQ(run("nonsense"), 2);                                // an unknown subcommand
+  EXPECT_EQ(run("run"), 2);                                               // the config is missing
+  EXPECT_EQ(run("run " + config_.string() + " --bogus"), 2);              // an unknown option
+  EXPECT_EQ(run("nonsense"), 2);                                          // an unknown subcommand
   EXPECT_EQ(run("sweep x.toml --reuse " + (dir_ / "none").string()), 2);  // a failed check
   EXPECT_EQ(run("--version"), 0);
   EXPECT_EQ(run("run --help"), 0);

@@ -117,8 +117,8 @@ TEST(Runaway, BedPreparationStopsAtASettlingCheck) {
   BedResume resume;
   bool checkpointed = false;
   const std::string msg = message_of([&] {
-    prepare_bed(w, cfg, {}, [&](const World&, const BedResume&) { checkpointed = true; },
-                &resume);
+    prepare_bed(
+        w, cfg, {}, [&](const World&, const BedResume&) { checkpointed = true; }, &resume);
   });
   EXPECT_NE(msg.find("the bed preparation (phase pour) ran away at t = 0.002 s (step 400): "
                      "grain 5 at"),
