@@ -82,22 +82,13 @@ Prediction predict(const RunConfig& cfg, RftBodies& rb, double surface_height) {
   res.bodies.resize(nb);
   std::vector<BodySample> prev(nb);
   double time = 0.0;
+  RftScratch scratch;  // reused by every evaluation: no allocation once it has grown
   const auto sample = [&](std::size_t k, double work) {
     const Body& b = rb.bodies[k];
     std::size_t count = 0;
-    const Wrench w = body_wrench(media[k], b, max_edge, cfg.rft.sides, &count);
+    const Wrench w = body_wrench(media[k], b, max_edge, cfg.rft.sides, &count, &scratch);
     res.elements = std::max(res.elements, count);
-    BodySample s;
-    s.time = time;
-    s.position = b.reference;
-    s.orientation = b.orientation;
-    s.velocity = b.velocity;
-    s.angular_velocity = b.angular_velocity;
-    s.force = w.force;
-    s.torque = w.torque;
-    s.depth = surface_height - lowest_point(b);
-    s.work = work;
-    return s;
+    return body_sample(b, time, surface_height, w.force, w.torque, work);
   };
   for (std::size_t k = 0; k < nb; ++k) {
     res.bodies[k].name = rb.bodies[k].name;

@@ -5,8 +5,6 @@
 #include <cmath>
 #include <limits>
 
-#include "intrude/boundary/tessellate.hpp"
-
 namespace intrude::rft {
 
 Alpha2 li2013_generic(double beta, double gamma) {
@@ -132,8 +130,13 @@ void submerged_elements(const Vec3& a, const Vec3& b, const Vec3& c, double top,
   for (int i = 1; i + 1 < k; ++i) split(poly[0], poly[i], poly[i + 1], normal, max_edge2, 0, out);
 }
 
-Wrench body_wrench(const Medium& m, const Body& b, double max_edge, int sides, std::size_t* count) {
-  SurfaceTriangles s;
+Wrench body_wrench(const Medium& m, const Body& b, double max_edge, int sides, std::size_t* count,
+                   RftScratch* scratch) {
+  RftScratch local;
+  RftScratch& buf = scratch ? *scratch : local;
+  SurfaceTriangles& s = buf.surface;
+  s.points.clear();
+  s.triangles.clear();
   tessellate(b, s, sides);
   // A body that only translates: every point of a triangle has the same velocity, the stress
   // is the same over it and the cut at the surface alone makes the centroid rule exact; trailing
@@ -144,7 +147,8 @@ Wrench body_wrench(const Medium& m, const Body& b, double max_edge, int sides, s
   const auto velocity = [&](const Vec3& x) {
     return b.velocity + cross(b.angular_velocity, x - b.reference);
   };
-  std::vector<Element> elements;
+  std::vector<Element>& elements = buf.elements;
+  elements.clear();
   for (const auto& t : s.triangles) {
     const Vec3 &p0 = s.points[t[0]], &p1 = s.points[t[1]], &p2 = s.points[t[2]];
     const Vec3 n = cross(p1 - p0, p2 - p0);

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "intrude/boundary/body.hpp"
+#include "intrude/boundary/tessellate.hpp"
 
 namespace intrude::rft {
 
@@ -87,8 +88,13 @@ struct Wrench {
 };
 // RFT force and torque on body b at its pose and velocities. Curved primitives are cut into
 // `sides` facets around their axis; elements are split to at most max_edge.
+// The buffers of body_wrench, kept between calls by a caller that makes many.
+struct RftScratch {
+  SurfaceTriangles surface;
+  std::vector<Element> elements;
+};
 // `elements`, if given, gets the number of submerged elements.
 Wrench body_wrench(const Medium& m, const Body& b, double max_edge, int sides = 64,
-                   std::size_t* elements = nullptr);
+                   std::size_t* elements = nullptr, RftScratch* scratch = nullptr);
 
 }  // namespace intrude::rft

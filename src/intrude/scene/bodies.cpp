@@ -22,6 +22,21 @@ double depth_of(const Body& b, double surface_height) { return surface_height - 
 
 }  // namespace
 
+BodySample body_sample(const Body& b, double time, double surface_height, const Vec3& force,
+                       const Vec3& torque, double work) {
+  BodySample s;
+  s.time = time;
+  s.position = b.reference;
+  s.orientation = b.orientation;
+  s.velocity = b.velocity;
+  s.angular_velocity = b.angular_velocity;
+  s.force = force;
+  s.torque = torque;
+  s.depth = depth_of(b, surface_height);
+  s.work = work;
+  return s;
+}
+
 void record_step(BodyRecord& rec, const BodySample& prev, BodySample& cur, double dt) {
   const Vec3 mean_f = 0.5 * (prev.force + cur.force);
   const Vec3 mean_t = 0.5 * (prev.torque + cur.torque);
@@ -253,17 +268,7 @@ BodiesResult run_bodies(World& world, const RunConfig& cfg, const PlacedBodies& 
   const StageTimes times0 = st.times_at_start;
   const auto sample = [&](std::size_t k, double work) {
     const Body& b = world.bodies[placed.body[k]];
-    BodySample s;
-    s.time = world.time() - t0;
-    s.position = b.reference;
-    s.orientation = b.orientation;
-    s.velocity = b.velocity;
-    s.angular_velocity = b.angular_velocity;
-    s.force = b.force;
-    s.torque = b.torque;
-    s.depth = depth_of(b, surface_height);
-    s.work = work;
-    return s;
+    return body_sample(b, world.time() - t0, surface_height, b.force, b.torque, work);
   };
   if (!resume)
     for (std::size_t k = 0; k < nb; ++k) {

@@ -47,6 +47,10 @@ struct BodiesResult {
   StageTimes stage_times;
 };
 
+// The sample of body b at `time` s: its pose and velocities, the given force and torque on it,
+// its depth below a free surface at surface_height, and `work` so far.
+BodySample body_sample(const Body& b, double time, double surface_height, const Vec3& force,
+                       const Vec3& torque, double work);
 // After a step from prev to cur: cur.work from the trapezoid of the power (the mean force times
 // the reference point's move, the mean torque times the turn w dt, w = cur.angular_velocity),
 // and the record's peak force and deepest point.
