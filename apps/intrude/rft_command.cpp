@@ -57,29 +57,18 @@ double free_surface(const RunConfig& cfg, std::string& source) {
   return cfg.container.fill_height;
 }
 
-nlohmann::json summary_json(const RunConfig& cfg, const rft::Prediction& p, double surface,
+nlohmann::json summary_json(const RunConfig& cfg, const rft::Prediction& p, const rft::Medium& m,
                             const std::string& surface_source) {
-  nlohmann::json bodies = nlohmann::json::array();
   double total = 0.0;
-  for (const BodyRecord& b : p.bodies) {
-    const BodySample& last = b.samples.back();
-    total += last.work;
-    bodies.push_back({{"name", b.name},
-                      {"work_J", last.work},
-                      {"peak_force_N", b.peak_force},
-                      {"max_depth_m", b.max_depth},
-                      {"final_depth_m", last.depth},
-                      {"file", "bodies/" + b.name + ".csv"}});
-  }
-  const rft::Medium m = rft::medium_of(cfg, surface, 0.0);
+  for (const BodyRecord& b : p.bodies) total += b.samples.back().work;
   return {{"program", "intrude rft"},
           {"version", kVersion},
           {"model", rft::model_name(m.model)},
           {"scale_N_m3", m.scale},
           {"zeta_N_m3", cfg.rft.zeta},
-          {"surface_height_m", surface},
+          {"surface_height_m", m.surface_height},
           {"surface_from", surface_source},
-          {"bodies", bodies},
+          {"bodies", bodies_json(p.bodies)},
           {"total_work_J", total},
           {"stopped_by", p.stopped_by},
           {"steps", p.steps},
@@ -115,15 +104,16 @@ int rft_command(const RunOptions& o) {
   locked_output_directory(out, lock);
   fs::create_directories(out / "bodies");
   const rft::Prediction p = rft::predict(cfg, rb, surface);
+  // The medium as reported (its surface friction, per body in 3D-RFT, is not part of it).
+  const rft::Medium medium = rft::medium_of(cfg, surface, 0.0);
   for (const BodyRecord& b : p.bodies)
     write_text_atomically(out / "bodies" / (b.name + ".csv"), body_csv(b));
   write_text_atomically(out / "config.toml", config_to_toml(cfg));
   write_text_atomically(out / "summary.json",
-                        summary_json(cfg, p, surface, surface_source).dump(2) + "\n");
+                        summary_json(cfg, p, medium, surface_source).dump(2) + "\n");
   if (!o.quiet) {
     fmt::print("RFT {} (scale {:.4g} N/m^3), free surface {:.2f} mm from {}\n",
-               rft::model_name(rft::medium_of(cfg, surface, 0.0).model),
-               rft::medium_of(cfg, surface, 0.0).scale, surface * 1e3, surface_source);
+               rft::model_name(medium.model), medium.scale, surface * 1e3, surface_source);
     fmt::print("{} steps of {:.3g} s ({:.4g} s, stopped by {}), up to {} elements, {:.2f} s\n",
                p.steps, p.duration / std::max<double>(1.0, double(p.steps)), p.duration,
                p.stopped_by, p.elements, p.wall_time);

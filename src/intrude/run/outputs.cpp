@@ -158,12 +158,9 @@ std::string body_csv(const BodyRecord& body) {
   return s;
 }
 
-json bodies_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cached,
-                         const BodiesResult& res, const RunFigures& f) {
-  const double n = static_cast<double>(f.particles);
-  const double pss = res.wall_time > 0 ? n * double(res.steps) / res.wall_time : 0.0;
+json bodies_json(const std::vector<BodyRecord>& records) {
   json bodies = json::array();
-  for (const BodyRecord& b : res.bodies) {
+  for (const BodyRecord& b : records) {
     const BodySample& last = b.samples.back();
     bodies.push_back({{"name", b.name},
                       {"work_J", last.work},
@@ -173,6 +170,14 @@ json bodies_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cac
                       {"final_position_m", {last.position.x, last.position.y, last.position.z}},
                       {"file", "bodies/" + b.name + ".csv"}});
   }
+  return bodies;
+}
+
+json bodies_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cached,
+                         const BodiesResult& res, const RunFigures& f) {
+  const double n = static_cast<double>(f.particles);
+  const double pss = res.wall_time > 0 ? n * double(res.steps) / res.wall_time : 0.0;
+  const json bodies = bodies_json(res.bodies);
   const json bed_summary = bed_summary_json(cfg, bed, bed_cached);
   return {{"program", "intrude"},
           {"version", kVersion},

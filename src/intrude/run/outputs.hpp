@@ -52,6 +52,8 @@ void write_run_outputs(const std::filesystem::path& dir, const RunConfig& cfg, c
 std::string body_csv(const BodyRecord& body);
 // summary.json of a run of [[intruders]]: per body its work, peak force, depth; the bed; the
 // config.
+// The per-body entries of a summary.json: name, work, peak force, depths, final position, file.
+nlohmann::json bodies_json(const std::vector<BodyRecord>& bodies);
 nlohmann::json bodies_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cached,
                                    const BodiesResult& res, const RunFigures& figures);
 // Writes bodies/NAME.csv for every body, config.toml and then summary.json, atomically.
