@@ -55,7 +55,7 @@ intrude_module(boundary SOURCES src/intrude/boundary/body.cpp src/intrude/bounda
                src/intrude/boundary/motion.cpp src/intrude/boundary/mesh.cpp
                DEPS intrude_core)
 target_link_libraries(intrude_boundary PRIVATE assimp::assimp)
-intrude_module(sim SOURCES src/intrude/sim/world.cpp src/intrude/sim/block_schedule.cpp
+intrude_module(sim SOURCES src/intrude/sim/world.cpp src/intrude/sim/block_schedule.cpp src/intrude/sim/thread_governor.cpp
                src/intrude/sim/integrate_stage.cpp src/intrude/sim/neighbor_stage.cpp
                src/intrude/sim/pair_stage.cpp src/intrude/sim/boundary_stage.cpp
                src/intrude/sim/checkpoint.cpp

@@ -217,22 +217,22 @@ double print_bed(const World& world, const BedStats& bed, bool cached, std::uint
 }
 
 void print_results(const fs::path& out, const World& world, const BedStats& bed, bool cached,
-                   const IntrusionResult& res, int threads) {
+                   const IntrusionResult& res, const RunFigures& figures) {
   const double pss = print_bed(world, bed, cached, res.steps, res.wall_time);
-  fmt::print("intrusion to {:.1f} mm: {} steps in {:.1f} s ({:.3g} particle-steps/s, {} threads)\n",
-             res.final_depth * 1e3, res.steps, res.wall_time, pss, threads);
+  fmt::print("intrusion to {:.1f} mm: {} steps in {:.1f} s ({:.3g} particle-steps/s, {})\n",
+             res.final_depth * 1e3, res.steps, res.wall_time, pss, threads_text(figures));
   fmt::print("W = {:.6g} J  (above the surface: {:.3g} J)  peak force {:.4g} N\n", res.work,
              res.work_above_surface, res.peak_force);
   fmt::print("results in {}\n", out.string());
 }
 
 void print_bodies_results(const fs::path& out, const World& world, const BedStats& bed, bool cached,
-                          const BodiesResult& res, int threads) {
+                          const BodiesResult& res, const RunFigures& figures) {
   const double pss = print_bed(world, bed, cached, res.steps, res.wall_time);
   fmt::print(
       "{:.4g} s simulated (stopped by {}): {} steps in {:.1f} s ({:.3g} particle-steps/s, "
-      "{} threads)\n",
-      res.duration, res.stopped_by, res.steps, res.wall_time, pss, threads);
+      "{})\n",
+      res.duration, res.stopped_by, res.steps, res.wall_time, pss, threads_text(figures));
   for (const BodyRecord& b : res.bodies)
     fmt::print("{}: W = {:.6g} J  peak |F| {:.4g} N  depth {:.2f} mm (deepest {:.2f} mm)\n", b.name,
                b.samples.back().work, b.peak_force, b.samples.back().depth * 1e3,
@@ -309,10 +309,11 @@ int run_bodies_command(const RunConfig& cfg, const fs::path& out, int threads, b
     save_bodies_surface(snapshot_dir, world, placed, "end");
     write_snapshot_series(snapshot_dir);
   }
-  write_bodies_outputs(out, cfg, bed.stats, bed.cached, res, run_figures(world, threads));
+  const RunFigures figures = run_figures(world, threads);
+  write_bodies_outputs(out, cfg, bed.stats, bed.cached, res, figures);
   std::error_code rm_ec;
   fs::remove(ckpt, rm_ec);  // finished: nothing left to resume
-  print_bodies_results(out, world, bed.stats, bed.cached, res, threads);
+  print_bodies_results(out, world, bed.stats, bed.cached, res, figures);
   return 0;
 }
 
@@ -388,10 +389,11 @@ int run_command(const RunOptions& o) {
       });
   progress.finish();
   if (cfg.output.snapshots) write_snapshot_series(snapshot_dir);
-  write_run_outputs(out, cfg, bed.stats, bed.cached, res, run_figures(world, threads));
+  const RunFigures figures = run_figures(world, threads);
+  write_run_outputs(out, cfg, bed.stats, bed.cached, res, figures);
   std::error_code rm_ec;
   fs::remove(intrusion_ckpt, rm_ec);  // finished: nothing left to resume
-  print_results(out, world, bed.stats, bed.cached, res, threads);
+  print_results(out, world, bed.stats, bed.cached, res, figures);
   return 0;
 }
 

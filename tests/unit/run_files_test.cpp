@@ -295,6 +295,15 @@ TEST(RunOutputs, BedStatsRoundTripAndOldCacheEntries) {
   EXPECT_THROW(bed_stats_from_json(nlohmann::json::object()), nlohmann::json::exception);
 }
 
+// The thread count as printed: with the share of the steps on fewer threads only when the
+// team size was changed (probes alone are not news).
+TEST(RunOutputs, ThreadsTextNamesAReducedTeam) {
+  EXPECT_EQ(threads_text({0, 0, 0, 1, {500}, 0}), "1 thread");
+  EXPECT_EQ(threads_text({0, 0, 0, 2, {12, 988}, 0}), "2 threads");
+  EXPECT_EQ(threads_text({0, 0, 0, 2, {930, 70}, 1}),
+            "2 threads (1 for 93 % of the steps: the cores were busy)");
+}
+
 TEST(RunOutputs, SummaryHoldsResultsBedAndResolvedConfig) {
   const RunConfig cfg = tiny_config();
   IntrusionResult res;
@@ -304,10 +313,14 @@ TEST(RunOutputs, SummaryHoldsResultsBedAndResolvedConfig) {
   res.steps = 1000;
   res.wall_time = 2.0;
   res.final_depth = 0.02;
-  const nlohmann::json j = run_summary_json(cfg, some_bed_stats(), true, res, {300, 3000, 900, 2});
+  const nlohmann::json j =
+      run_summary_json(cfg, some_bed_stats(), true, res, {300, 3000, 900, 2, {930, 70}, 1});
   EXPECT_EQ(j.at("work_J"), 0.02);
   EXPECT_EQ(j.at("particles"), 300);
   EXPECT_EQ(j.at("threads"), 2);
+  EXPECT_EQ(j.at("team_steps").at("1"), 930);
+  EXPECT_EQ(j.at("team_steps").at("2"), 70);
+  EXPECT_EQ(j.at("team_switches"), 1);
   EXPECT_EQ(j.at("memory_bytes_per_particle"), 10.0);
   EXPECT_EQ(j.at("particle_steps_per_second"), 300.0 * 1000 / 2.0);
   EXPECT_EQ(j.at("bed").at("cached"), true);

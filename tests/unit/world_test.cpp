@@ -19,8 +19,9 @@ namespace {
 using testing::poured;
 using testing::tiny_config;
 
-// The same pour on one and on two OpenMP threads.
-std::pair<World, World> poured_on_one_and_two_threads(const RunConfig& cfg, int steps) {
+// The same pour on one and on two OpenMP threads (held there: no adaptive team size).
+std::pair<World, World> poured_on_one_and_two_threads(RunConfig cfg, int steps) {
+  cfg.run.adapt_threads = false;
   const int saved = omp_get_max_threads();
   omp_set_num_threads(1);
   World one = poured(cfg, steps);
@@ -73,6 +74,30 @@ TEST(World, SameResultForAnyBlockSplit) {
   omp_set_num_threads(saved);
   EXPECT_GT(even.rebuilds(), 1u);
   EXPECT_EQ(even.state_checksum(), lopsided.state_checksum());
+}
+
+// The team size may change between any two steps (sim/thread_governor.hpp), also between an
+// unfinished step and the next, which does its kick: the same state as on two threads
+// throughout, bit for bit.
+TEST(World, SameResultWhenTheTeamSizeChangesBetweenSteps) {
+  RunConfig cfg = medium_config();
+  cfg.run.adapt_threads = false;
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(2);
+  World fixed = make_container(cfg), changing = make_container(cfg);
+  insert_particles(fixed, cfg, particle_count_for(cfg));
+  insert_particles(changing, cfg, particle_count_for(cfg));
+  fixed.setup();
+  changing.setup();
+  constexpr int kSteps = 3000;
+  fixed.run(kSteps);
+  for (int s = 0; s < kSteps; ++s) {
+    omp_set_num_threads((s / 7) % 2 ? 1 : 2);  // every rebuild period sees both sizes
+    changing.step(s + 1 == kSteps);
+  }
+  omp_set_num_threads(saved);
+  EXPECT_GT(fixed.rebuilds(), 1u);
+  EXPECT_EQ(fixed.state_checksum(), changing.state_checksum());
 }
 
 // The contact batches filled eight pairs at a time from whole records (AVX-512) or pair by

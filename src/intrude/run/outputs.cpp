@@ -85,10 +85,37 @@ std::string bed_csv(const Particles& p) {
 }
 
 RunFigures run_figures(const World& world, int threads) {
-  return {world.particles.size(), world.memory_bytes(), world.pair_list().pairs(), threads};
+  RunFigures f{
+      world.particles.size(), world.memory_bytes(), world.pair_list().pairs(), threads, {}};
+  const ThreadGovernor& g = world.thread_governor();
+  for (int t = 1; t <= std::max(threads, 1) && t <= 8; ++t) f.team_steps.push_back(g.steps_at(t));
+  f.team_switches = g.switches();
+  return f;
+}
+
+std::string threads_text(const RunFigures& f) {
+  std::string s = fmt::format("{} thread{}", f.threads, f.threads == 1 ? "" : "s");
+  std::uint64_t total = 0, fewer = 0;
+  for (std::size_t t = 0; t < f.team_steps.size(); ++t) {
+    total += f.team_steps[t];
+    if (static_cast<int>(t) + 1 < f.threads) fewer += f.team_steps[t];
+  }
+  if (f.team_switches == 0 || fewer == 0 || total == 0) return s;  // probes only
+  std::size_t most = 0;  // the smaller team size that ran most steps
+  for (std::size_t t = 0; t + 1 < f.team_steps.size(); ++t)
+    if (f.team_steps[t] > f.team_steps[most]) most = t;
+  return s + fmt::format(" ({} for {:.0f} % of the steps: the cores were busy)", most + 1,
+                         100.0 * static_cast<double>(fewer) / static_cast<double>(total));
 }
 
 namespace {
+
+// Steps per team size, keyed by the size ("1", "2", ...).
+json team_steps_json(const RunFigures& f) {
+  json j = json::object();
+  for (std::size_t t = 0; t < f.team_steps.size(); ++t) j[std::to_string(t + 1)] = f.team_steps[t];
+  return j;
+}
 
 // The bed record of a summary.json: as the cache keeps it, and where it came from.
 json bed_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cached) {
@@ -124,6 +151,8 @@ json run_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cached
           {"wall_time_s", res.wall_time},
           {"particle_steps_per_second", pss},
           {"threads", f.threads},
+          {"team_steps", team_steps_json(f)},
+          {"team_switches", f.team_switches},
           {"memory_bytes", f.memory_bytes},
           {"memory_bytes_per_particle", double(f.memory_bytes) / n},
           {"pairs_in_list", f.pairs_in_list},
@@ -191,6 +220,8 @@ json bodies_summary_json(const RunConfig& cfg, const BedStats& bed, bool bed_cac
           {"wall_time_s", res.wall_time},
           {"particle_steps_per_second", pss},
           {"threads", f.threads},
+          {"team_steps", team_steps_json(f)},
+          {"team_switches", f.team_switches},
           {"memory_bytes", f.memory_bytes},
           {"stage_times", stage_times_json(res.stage_times)},
           {"bed", bed_summary},

@@ -35,7 +35,14 @@ struct RunFigures {
   std::size_t memory_bytes = 0;
   std::size_t pairs_in_list = 0;
   int threads = 0;
+  // Steps this process's world ran at each team size (index 0: 1 thread; sim/thread_governor.hpp),
+  // bed preparation included when the run prepared its bed.
+  std::vector<std::uint64_t> team_steps;
+  std::uint64_t team_switches = 0;  // times the team size was changed (not counting probes)
 };
+// "2 threads", or when the team size was changed, with the share of the steps that ran on
+// fewer: "2 threads (1 for 93 % of the steps: the cores were busy)".
+std::string threads_text(const RunFigures& f);
 RunFigures run_figures(const World& world, int threads);
 
 // summary.json of a finished run.

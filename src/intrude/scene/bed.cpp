@@ -73,6 +73,7 @@ World make_container(const RunConfig& cfg) {
   w.settings.timestep = cfg.run.timestep;
   w.settings.gravity = {0.0, 0.0, -kGravity};
   w.settings.skin = cfg.run.skin_over_d * ps.smallest_diameter();
+  w.settings.adapt_threads = cfg.run.adapt_threads;
   return w;
 }
 

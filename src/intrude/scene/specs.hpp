@@ -100,8 +100,9 @@ struct RunSpec {
   double skin_over_d = 0.25;           // Verlet skin in smallest diameters
   double max_timestep_fraction = 0.2;  // of the Rayleigh time
   double checkpoint_interval = 300.0;  // s of wall time between checkpoints (0: none)
-  double duration = 0.0;     // s of simulated time of a run of [[intruders]] (0: until a depth)
-  bool allow_large = false;  // run past the limits of estimate_run (io/config_schema.hpp)
+  double duration = 0.0;      // s of simulated time of a run of [[intruders]] (0: until a depth)
+  bool allow_large = false;   // run past the limits of estimate_run (io/config_schema.hpp)
+  bool adapt_threads = true;  // fewer threads when that runs faster (sim/thread_governor.hpp)
   bool operator==(const RunSpec&) const = default;
 };
 

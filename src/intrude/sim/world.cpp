@@ -3,6 +3,8 @@
 // fixed order, so results do not depend on the number of OpenMP threads.
 #include "intrude/sim/world.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
@@ -46,6 +48,19 @@ void World::step(bool finish) {
   if (!ready_) setup();
   const double dt = settings.timestep;
   const auto t0 = Clock::now();
+  // The step's team size, restored afterwards (also when the step throws) so that code between
+  // steps and other worlds see the configured count.
+  const int configured = omp_get_max_threads();
+  const int team =
+      governor_.begin_step(configured, settings.adapt_threads && particles.size() >= kParallelMin);
+  struct Restore {
+    int configured;
+    bool changed;
+    ~Restore() {
+      if (changed) omp_set_num_threads(configured);
+    }
+  } const restore{configured, team != configured};
+  if (restore.changed) omp_set_num_threads(team);
   const double max_displacement2 = kick_drift(0.5 * dt, dt);
   const double max_body_move = move_bodies(dt);
   time_ += dt;
@@ -61,6 +76,7 @@ void World::step(bool finish) {
     pending_.kick = true;
     pending_.half_dt = 0.5 * dt;
   }
+  governor_.end_step(seconds_since(t0));
 }
 
 double World::move_bodies(double dt) {

@@ -28,6 +28,7 @@
 #include "intrude/neighbor/pair_list.hpp"
 #include "intrude/neighbor/periodic_images.hpp"
 #include "intrude/sim/block_schedule.hpp"
+#include "intrude/sim/thread_governor.hpp"
 
 namespace intrude {
 
@@ -45,6 +46,10 @@ struct WorldSettings {
   // more than twice the interaction range 2 r_max + skin. Periodic worlds are not
   // checkpointed (save/load refuse them).
   Vec3 period{};
+  // Choose each step's number of threads from measured speed, at most omp_get_max_threads()
+  // (thread_governor.hpp): on a machine shared with other busy processes, fewer threads can be
+  // faster. Results are the same either way; off holds the team at omp_get_max_threads().
+  bool adapt_threads = true;
 };
 
 // Wall-clock seconds spent per stage, accumulated (the LIGGGHTS Pair/Neigh/Modify breakdown).
@@ -102,6 +107,8 @@ class World {
   bool set_spring(std::uint32_t i, std::uint32_t j, const Vec3& spring);
   bool set_boundary_spring(std::uint32_t p, std::uint32_t b, const Vec3& spring);
   const StageTimes& stage_times() const { return times_; }
+  // The team sizes the steps ran on (settings.adapt_threads).
+  const ThreadGovernor& thread_governor() const { return governor_; }
   // Force on the first particle of pair k (list order) from the last force pass that recorded
   // them (record_pair_forces); zero for pairs that were apart then.
   Vec3 pair_force(std::size_t k) const { return contact_force_[k]; }
@@ -174,6 +181,7 @@ class World {
   bool records_current_ = false;  // shape_ and motion_ hold the current state
   PendingWork pending_;
   BlockSchedule schedule_;
+  ThreadGovernor governor_;
   StageTimes times_;
 
   // Hot data of the contact loop: per grain, what the kernel reads of a partner, packed
