@@ -9,7 +9,9 @@ speed fall on all of them alike; the report gives the median over repetitions of
 intrusion's particle-steps per second (summary.json, the stepping only: bed loading and output
 writing are left out) and the ratios. The competitor runs in a loop of its own fresh output
 directories for the whole time of a busy measurement; it is started first and given a second to
-load its bed. The bed of CONFIG must be cached (run CONFIG once first): the competitors and the
+load its bed. By default it runs in a session of its own, as a study started from a second
+terminal does (with the kernel's autogroups on, the two sessions then get half the machine each);
+--same-session puts it in the measured run's group. The bed of CONFIG must be cached (run CONFIG once first): the competitors and the
 measured runs only load it.
 
 Usage (from the repository root):
@@ -53,19 +55,24 @@ def run_once(binary, config, sets, threads, extra, out):
 class Competitor:
     """`intrude run CONFIG` on 1 thread, over and over, until stopped."""
 
-    def __init__(self, binary, config, sets, work):
+    def __init__(self, binary, config, sets, work, own_session):
         script = (
             'i=0; while :; do i=$((i+1)); d="$0/comp-$i"; "$1" run "$2" --out "$d" --quiet '
             '--set run.threads=1 --set output.snapshots=false --set run.checkpoint_interval=0 '
             + " ".join(f"--set '{s}'" for s in sets) + ' >/dev/null || exit 1; rm -rf "$d"; done')
         self.proc = subprocess.Popen(["sh", "-c", script, work, binary, config],
-                                     start_new_session=True)
+                                     start_new_session=own_session)
+        self.own_session = own_session
         time.sleep(1.0)
         if self.proc.poll() is not None:
             sys.exit("the competitor did not start (is the bed of the config cached?)")
 
     def stop(self):
-        os.killpg(self.proc.pid, signal.SIGKILL)
+        if self.own_session:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+        else:  # the loop, then the run it started
+            subprocess.run(["pkill", "-KILL", "-P", str(self.proc.pid)])
+            self.proc.kill()
         self.proc.wait()
 
 
@@ -78,6 +85,11 @@ def main():
     ap.add_argument("--set", action="append", default=[], dest="sets")
     ap.add_argument("--variants", default="quiet-2,quiet-1,busy-2,busy-1,busy-2-fixed")
     ap.add_argument("--csv", help="append one row per run to this file")
+    ap.add_argument("--same-session", action="store_true",
+                    help="run the competitor in this session: with the kernel's autogroups "
+                    "(/proc/sys/kernel/sched_autogroup_enabled) it then shares one scheduling "
+                    "group with the measured run (3 threads on 2 cores) instead of getting half "
+                    "the machine as a second terminal's process does")
     a = ap.parse_args()
     names = a.variants.split(",")
     for n in names:
@@ -90,7 +102,8 @@ def main():
         for rep in range(a.reps):
             for n in names:
                 threads, busy, extra = VARIANTS[n]
-                comp = Competitor(a.bin, a.config, a.sets, work) if busy else None
+                comp = (Competitor(a.bin, a.config, a.sets, work, not a.same_session)
+                        if busy else None)
                 try:
                     out = os.path.join(work, f"{n}-{rep}")
                     r = run_once(a.bin, a.config, a.sets, threads, extra, out)

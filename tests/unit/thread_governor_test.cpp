@@ -90,11 +90,13 @@ TEST(ThreadGovernor, FollowsTheMachineBothWays) {
 // Not adapting, or one thread configured: always the configured count, never a probe.
 TEST(ThreadGovernor, HoldsTheConfiguredCountWhenNotAdapting) {
   ThreadGovernor g;
-  drive(g, 20000, [](int team, int) { return team == 2 ? 6.0e-3 : 2.0e-3; }, false);
+  drive(
+      g, 20000, [](int team, int) { return team == 2 ? 6.0e-3 : 2.0e-3; }, false);
   EXPECT_EQ(g.steps_at(2), 20000u);
   EXPECT_EQ(g.steps_at(1), 0u);
   ThreadGovernor one;
-  drive(one, 20000, [](int, int) { return 1.0e-3; }, true, 1);
+  drive(
+      one, 20000, [](int, int) { return 1.0e-3; }, true, 1);
   EXPECT_EQ(one.steps_at(1), 20000u);
   EXPECT_EQ(one.switches(), 0u);
 }

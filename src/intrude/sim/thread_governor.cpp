@@ -51,7 +51,8 @@ void ThreadGovernor::finish_window(double rate) {
   }
   ++since_probe_;
   const bool changed = recent_rate_ > 0.0 && since_probe_ >= kMinSpacing &&
-                       (rate > kChangeRatio * recent_rate_ || kChangeRatio * rate < recent_rate_);
+                       (team_ < configured_ ? rate > kChangeRatio * recent_rate_
+                                            : kChangeRatio * rate < recent_rate_);
   recent_rate_ = recent_rate_ > 0.0 ? 0.5 * (recent_rate_ + rate) : rate;
   if (changed) interval_ = kFirstInterval;
   if (since_probe_ >= interval_ || changed) {

@@ -20,27 +20,28 @@ class ThreadGovernor {
  public:
   // A measurement window lasts at least this long and this many steps.
   static constexpr double kWindowSeconds = 0.05;
-  static constexpr std::uint32_t kWindowSteps = 4;
+  static constexpr std::uint32_t kWindowSteps = 2;
   // Windows between probes: the first probe comes after the first window, the next after
-  // kFirstInterval windows; each probe that loses doubles the interval up to kMaxInterval, a
-  // probe that wins resets it.
+  // kFirstInterval windows; each probe that loses doubles the interval up to kMaxInterval
+  // (12.8 s of windows of 0.05 s: a probe then costs 0.2 % on a quiet 2-core machine), a probe
+  // that wins resets it. Below the configured size the interval stays under kMaxIntervalBelow:
+  // when the other processes end, the remaining threads do not get faster, so only a probe
+  // finds out.
   static constexpr std::uint32_t kFirstInterval = 16;
-  // (12.8 s of windows of 0.05 s: a probe costs 0.2 % on a quiet 2-core machine). Below the
-  // configured size the interval stays under kMaxIntervalBelow: when the other processes end,
-  // the remaining threads do not get faster, so only a probe finds out.
   static constexpr std::uint32_t kMaxInterval = 256;
-  static constexpr std::uint32_t kMaxIntervalBelow = 64;
+  static constexpr std::uint32_t kMaxIntervalBelow = 128;
   // A probe must beat the current size by this factor to replace it.
   static constexpr double kSwitchGain = 1.05;
-  // A window this much slower or faster than the recent ones (the machine got busier or
-  // quieter) brings the next probe forward, but not closer than kMinSpacing windows.
+  // A window this much slower than the recent ones on the configured size (the machine got
+  // busier), or faster on a smaller size (it got quieter), brings the next probe forward, but
+  // not closer than kMinSpacing windows.
   static constexpr double kChangeRatio = 1.3;
   static constexpr std::uint32_t kMinSpacing = 4;
   // A probe running at under this fraction of the recent rate after kAbortSteps steps ends at
   // once, lost: beside a busy process a 2-thread step can take 30 times as long as a 1-thread
   // one, and a whole window of them would cost more than the probes are meant to save.
   static constexpr double kAbortFraction = 0.5;
-  static constexpr std::uint32_t kAbortSteps = 2;
+  static constexpr std::uint32_t kAbortSteps = 1;
 
   // The team size for the next step, at most `configured` (omp_get_max_threads()). Without
   // `adapt` (or with one thread configured) it is `configured`.
@@ -61,10 +62,10 @@ class ThreadGovernor {
   void finish_window(double rate);
 
   int configured_ = 0;
-  int team_ = 0;        // the size steady windows run at
-  int probe_team_ = 0;  // the size of the current probe (0: no probe)
-  int running_ = 0;     // the size of the step in progress
-  bool adapting_ = false;    // the step in progress is measured
+  int team_ = 0;            // the size steady windows run at
+  int probe_team_ = 0;      // the size of the current probe (0: no probe)
+  int running_ = 0;         // the size of the step in progress
+  bool adapting_ = false;   // the step in progress is measured
   bool probe_down_ = true;  // between 1 and the configured size: probe down next (else up)
   double window_time_ = 0.0;
   std::uint32_t window_steps_ = 0;
