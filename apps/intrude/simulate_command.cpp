@@ -1,4 +1,5 @@
-// `intrude simulate SCENE.toml [--out DIR]`: writes DIR/trajectory.csv atomically.
+// `intrude simulate SCENE.toml [--out DIR]`: writes DIR/trajectory.csv atomically, holding the
+// lock of DIR (a second run on it is refused, as one of intrude run).
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -14,6 +15,8 @@ int simulate_command(const SimulateOptions& o) {
   const std::filesystem::path out =
       o.out.empty() ? std::filesystem::path("runs") / std::filesystem::path(o.scene).stem()
                     : std::filesystem::path(o.out);
+  FileLock lock;  // held to the end of the run
+  locked_output_directory(out, lock);
   write_atomically(out / "trajectory.csv", [&](std::ostream& s) { run_scene(scene, s); });
   fmt::print("wrote {} ({} particles, {} steps)\n", (out / "trajectory.csv").string(),
              scene.world.particles.size(), scene.world.steps_done());

@@ -235,6 +235,79 @@ TEST(RunFiles, SecondRunOnTheSameOutIsRefused) {
   fs::remove_all(dir);
 }
 
+// One steel ball falling onto a floor: a scene of intrude simulate that takes no time.
+constexpr const char* kScene = R"(
+[simulation]
+duration = 1e-5
+timestep = 1e-7
+output_interval = 1e-6
+[materials.steel]
+density = 7850.0
+youngs_modulus = 2.08e11
+poisson_ratio = 0.3
+[[interactions]]
+materials = ["steel", "steel"]
+restitution = 0.9
+friction = 0.3
+[[particles]]
+material = "steel"
+radius = 0.01
+position = [0.0, 0.0, 0.0101]
+velocity = [0.0, 0.0, -1.0]
+[[planes]]
+material = "steel"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+)";
+
+std::vector<std::string> simulate_args(const fs::path& scene, const fs::path& out) {
+  return {INTRUDE_BINARY, "simulate", scene.string(), "--out", out.string()};
+}
+
+// intrude simulate holds the lock of its output directory as intrude run does: a second run on
+// it is refused (exit 2) naming it and the holder, and writes nothing; the leftover of a killed
+// writer is removed by the next run.
+TEST(RunFiles, SimulateOnAnOutInUseIsRefused) {
+  const fs::path dir = intrude::testing::scratch_dir("simulate-busy");
+  fs::create_directories(dir / "out");
+  std::ofstream(dir / "scene.toml") << kScene;
+  std::ofstream(dir / "out" / "trajectory.csv.tmp.999999") << "half a file";
+  const fs::path log = dir / "log";
+  {
+    intrude::FileLock held;
+    ASSERT_TRUE(held.try_lock(dir / "out" / ".lock"));
+    EXPECT_EQ(wait_exit(spawn(simulate_args(dir / "scene.toml", dir / "out"), log.string())), 2);
+    const std::string expected = (dir / "out").string() +
+                                 "' is in use by another intrude run (PID " +
+                                 std::to_string(getpid()) + ")";
+    EXPECT_NE(slurp(log).find(expected), std::string::npos) << slurp(log);
+    EXPECT_FALSE(fs::exists(dir / "out" / "trajectory.csv"));
+  }
+  EXPECT_EQ(wait_exit(spawn(simulate_args(dir / "scene.toml", dir / "out"), log.string())), 0)
+      << slurp(log);
+  EXPECT_TRUE(fs::exists(dir / "out" / "trajectory.csv"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "trajectory.csv.tmp.999999"));
+  fs::remove_all(dir);
+}
+
+// A scene that runs away (a grain of density 1e-300: its first contact accelerates it to
+// infinity) stops with exit 1 and leaves no trajectory.csv and no temporary file.
+TEST(RunFiles, SimulateThatRunsAwayLeavesNoFile) {
+  const fs::path dir = intrude::testing::scratch_dir("simulate-runaway");
+  std::string scene = kScene;
+  scene.replace(scene.find("duration = 1e-5"), 15, "duration = 3e-4");
+  scene.replace(scene.find("density = 7850.0"), 16, "density = 1e-300");
+  std::ofstream(dir / "scene.toml") << scene;
+  const fs::path log = dir / "log";
+  EXPECT_EQ(wait_exit(spawn(simulate_args(dir / "scene.toml", dir / "out"), log.string())), 1)
+      << slurp(log);
+  EXPECT_NE(slurp(log).find("ran away"), std::string::npos) << slurp(log);
+  ASSERT_TRUE(fs::is_directory(dir / "out"));
+  for (const auto& e : fs::directory_iterator(dir / "out"))
+    EXPECT_EQ(e.path().filename(), ".lock") << e.path();
+  fs::remove_all(dir);
+}
+
 // An output directory or bed cache that cannot be written is a config error (exit 2) before
 // anything is prepared or written.
 TEST(RunFiles, UnwritableLocationsAreFoundBeforeTheFirstStep) {
