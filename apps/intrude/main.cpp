@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <functional>
+#include <string>
 
 #include "commands.hpp"
 #include "intrude/core/version.hpp"
@@ -59,6 +61,22 @@ int main(int argc, char** argv) {
   analyze_cmd->add_option("dir", analyze.dir, "run directory or sweep directory")->required();
   analyze_cmd->add_flag("--quiet", analyze.quiet, "print nothing");
 
+  // A first argument that is neither an option nor a subcommand: CLI11 would only say that a
+  // subcommand is required, without naming what was given.
+  if (argc > 1 && argv[1][0] != '-') {
+    const CLI::App& top = app;
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : top.get_subcommands(std::function<bool(const CLI::App*)>{})) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known |= sub->get_name() == argv[1];
+    }
+    if (!known) {
+      std::fprintf(stderr, "intrude: unknown subcommand '%.80s': one of %s (see intrude --help)\n",
+                   argv[1], names.c_str());
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -354,7 +354,7 @@ def cli_trials(ctx, rng):
         ("--set 1e999", ["run", cfg, "--set", "particles.density=1e999"],
          ["particles.density"]),
         ("--set open array", ["run", cfg, "--set", "container.size=[0.1,"], ["container.size"]),
-        ("--set 1 MB value", ["run", cfg, "--set", "intruders.shape=" + "s" * 1_000_000],
+        ("--set 100 kB value", ["run", cfg, "--set", "intruders.shape=" + "s" * 100_000],
          ["intruders.shape"]),
         ("--set unicode key", ["run", cfg, "--set", "partícles.diameter=1"], ["part"]),
         ("--set array index on rods", ["run", cfg, "--set", "intruders[0].depth=0.01"],

@@ -57,7 +57,20 @@ def killed_template(ctx, name, args, find, timeout=600):
     return False
 
 
+# The parts of the file trials, by the first words of their trials' names.
+PARTS = {"beds": ("cached bed", "bed metadata"), "partial": ("bed .partial",),
+         "checkpoint": ("intrusion checkpoint",), "bodies": ("body checkpoint",),
+         "snapshots": ("snapshot",), "sweep": ("sweep case",), "meshes": ("mesh",),
+         "tables": ("motion table",)}
+
+
 def file_trials(ctx):
+    parts = ctx.parts or list(PARTS)
+    if parts != list(PARTS):
+        for part in parts:  # only these: the other parts' seeds stay as in a whole run
+            {"snapshots": snap_trials, "sweep": sweep_summary_trials, "meshes": mesh_trials,
+             "tables": table_trials}[part](ctx, ctx.rng(f"files-{part}"))
+        return
     rng = ctx.rng("files")
     tiny_ref = ctx.refs["tiny"]["force"]
     quick_ref = ctx.refs["quick"]["force"]
@@ -169,12 +182,12 @@ def file_trials(ctx):
                                   result="bodies/box.csv"))
 
     # 5. snapshots read by intrude analyze
-    snap_trials(ctx, rng)
+    snap_trials(ctx, ctx.rng("files-snapshots"))
     # 6. summaries of sweep cases
-    sweep_summary_trials(ctx, rng)
+    sweep_summary_trials(ctx, ctx.rng("files-sweep"))
     # 7. meshes and motion tables
-    mesh_trials(ctx, rng)
-    table_trials(ctx, rng)
+    mesh_trials(ctx, ctx.rng("files-meshes"))
+    table_trials(ctx, ctx.rng("files-tables"))
     print(f"files: {len(ctx.trials) - n0} trials", flush=True)
 
 
@@ -410,10 +423,11 @@ def table_trials(ctx, rng):
     body.pop("velocity")
     body["motion"] = "table"
     body["table"] = "path.csv"
+    # A table body needs a duration (it may never reach its depth).
     d = ctx.work / "ref-table"
     d.mkdir(parents=True, exist_ok=True)
     (d / "path.csv").write_text(good)
-    cfg = ctx.write_doc(d, body_doc(ctx, body))
+    cfg = ctx.write_doc(d, body_doc(ctx, body, duration=0.02))
     if not (d / "out" / "summary.json").exists():
         p = ctx.runner.run(["run", cfg, "--out", d / "out", "--quiet"], timeout=300)
         if p.rc != 0:
@@ -430,7 +444,7 @@ def table_trials(ctx, rng):
         dd = ctx.new_dir("table")
         dd.mkdir(parents=True)
         (dd / "path.csv").write_text(text)
-        cfg = ctx.write_doc(dd, body_doc(ctx, body))
+        cfg = ctx.write_doc(dd, body_doc(ctx, body, duration=0.02))
         p = ctx.runner.run(["run", cfg, "--out", dd / "out", "--quiet"], timeout=300)
         t = Trial("files", f"motion table: {label}", lib.cmd_text(p.cmd))
         judge_mesh(ctx, t, p, dd, ref, "path.csv")

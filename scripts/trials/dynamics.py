@@ -39,44 +39,75 @@ def kill_trials(ctx):
     rng = ctx.rng("kills")
     quick_ref = ctx.refs["quick"]["force"]
     tiny_ref = ctx.refs["tiny"]["force"]
-    plans = ([("bed preparation", "tiny", 0.3, (1.0, 9.0))] * 6 +
-             [("intrusion", "quick", 0.5, (1.0, 9.0))] * 8 +
-             [("checkpoint writing", "quick", 0.02, (1.0, 8.0))] * 4 +
-             [("twice (bed, then intrusion)", "tiny2", 0.3, (1.0, 8.0))] * 2 +
-             [("sweep", "sweep", 0.3, (0.5, 12.0))] * 5)
-    for what, base, interval, (lo, hi) in plans:
-        d = ctx.new_dir("kill")
-        delay = rng.uniform(lo, hi)
-        if base == "sweep":
-            sweep_kill(ctx, d, delay, rng)
-            continue
-        cache = d / "cache" if base.startswith("tiny") else ctx.quick_cache
-        doc = ctx.tiny_doc(cache=cache) if base.startswith("tiny") else ctx.quick_doc()
-        doc["run"]["checkpoint_interval"] = interval
-        cfg = ctx.write_doc(d, doc)
-        args = ["run", cfg, "--out", d / "out", "--quiet"]
-        kills = 2 if base == "tiny2" else 1
-        killed = 0
-        for k in range(kills):
-            if kill_after(ctx, args, delay if k == 0 else rng.uniform(0.5, 4.0)):
-                killed += 1
-        left = leftovers(d)
-        p = ctx.runner.run(args, timeout=900)
-        t = Trial("kills", f"kill -9 during {what} after {delay:.2f} s",
-                  f"(kill -9 after {delay:.2f} s) " + lib.cmd_text(p.cmd))
-        judge(ctx, t, p, d / "out", expect="same",
-              ref=tiny_ref if base.startswith("tiny") else quick_ref)
-        if not t.failed:
-            if left:
-                t.set("leftover-process", True, f"processes {left} after the kill")
+    # The moments of the kills: a random fraction of the wall time of an uninterrupted run of
+    # the same kind on this machine (measured once here), so that a kill lands while it runs.
+    plans = ([("bed preparation", "tiny", 0.3)] * 6 + [("intrusion", "quick", 0.5)] * 8 +
+             [("checkpoint writing", "quick", 0.02)] * 4 +
+             [("twice (bed, then intrusion)", "tiny2", 0.3)] * 2 + [("sweep", "sweep", 0.3)] * 5)
+    span = {}
+    for what, base, interval in plans:
+        killed = False
+        for attempt in range(4):  # again, earlier, when the run ended before the kill
+            d = ctx.new_dir("kill")
+            if base not in span:
+                span[base] = calibrate(ctx, d.with_name(d.name + "-calibration"), base)
+            delay = rng.uniform(0.05, 0.9 if attempt == 0 else 0.5) * span[base]
+            if base == "sweep":
+                killed = sweep_kill(ctx, d, delay, rng, last=attempt == 3)
             else:
-                resumed = "resum" in p.stderr
-                t.set(("resumed-identical" if resumed else "rerun-identical") if killed
-                      else "finished-before-kill", False, p.last_stderr())
-        ctx.add(t)
+                killed = run_kill(ctx, d, what, base, interval, delay, rng, tiny_ref, quick_ref,
+                                  last=attempt == 3)
+            if killed:
+                break
 
 
-def sweep_kill(ctx, d, delay, rng):
+def kill_doc(ctx, d, base, interval):
+    cache = d / "cache" if base.startswith("tiny") else ctx.quick_cache
+    doc = ctx.tiny_doc(cache=cache) if base.startswith("tiny") else ctx.quick_doc()
+    doc["run"]["checkpoint_interval"] = interval
+    return ctx.write_doc(d, doc)
+
+
+def calibrate(ctx, d, base):
+    if base == "sweep":
+        (d / "cache").mkdir(parents=True)
+        args = ["sweep", make_sweep(ctx, d, d / "cache"), "--out", d / "out", "--quiet"]
+    else:
+        args = ["run", kill_doc(ctx, d, base, 0.3), "--out", d / "out", "--quiet"]
+    p = ctx.runner.run(args, timeout=900)
+    print(f"kills: an uninterrupted {base} run takes {p.seconds:.1f} s here", flush=True)
+    return max(p.seconds, 1.0)
+
+
+def run_kill(ctx, d, what, base, interval, delay, rng, tiny_ref, quick_ref, last):
+    cfg = kill_doc(ctx, d, base, interval)
+    args = ["run", cfg, "--out", d / "out", "--quiet"]
+    kills = 2 if base == "tiny2" else 1
+    killed = 0
+    for k in range(kills):
+        if kill_after(ctx, args, delay if k == 0 else rng.uniform(0.1, 0.5) * delay):
+            killed += 1
+    if not killed and not last:
+        return False
+    left = leftovers(d)
+    p = ctx.runner.run(args, timeout=900)
+    t = Trial("kills", f"kill -9 during {what} after {delay:.2f} s" +
+              (f" (x{killed})" if killed > 1 else ""),
+              f"(kill -9 after {delay:.2f} s) " + lib.cmd_text(p.cmd))
+    judge(ctx, t, p, d / "out", expect="same",
+          ref=tiny_ref if base.startswith("tiny") else quick_ref)
+    if not t.failed:
+        if left:
+            t.set("leftover-process", True, f"processes {left} after the kill")
+        else:
+            resumed = "resum" in p.stderr
+            t.set(("resumed-identical" if resumed else "rerun-identical") if killed
+                  else "finished-before-kill", False, p.last_stderr())
+    ctx.add(t)
+    return bool(killed)
+
+
+def sweep_kill(ctx, d, delay, rng, last=True):
     tpl = sweep_template(ctx)
     ref = sweep_rows(tpl / "out")
     cache = d / "cache"
@@ -85,6 +116,8 @@ def sweep_kill(ctx, d, delay, rng):
     sw = make_sweep(ctx, d, cache)
     args = ["sweep", sw, "--out", d / "out", "--quiet"]
     killed = kill_after(ctx, args, delay)
+    if not killed and not last:
+        return False
     left = leftovers(d)
     for pid in left:
         lib.kill_group(pid)
@@ -104,6 +137,7 @@ def sweep_kill(ctx, d, delay, rng):
     else:
         t.set("resumed-identical" if killed else "finished-before-kill", False, "")
     ctx.add(t)
+    return killed
 
 
 def start_all(ctx, arglists, stagger=0.0):

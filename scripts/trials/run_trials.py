@@ -46,6 +46,7 @@ class Context:
         self.tiny_cache = self.out / "cache-tiny"
         self.work = self.out / "work"
         self.trials = []
+        self.parts = [p for p in args.parts.split(",") if p]
         self._n = 0
 
     def rng(self, kind):
@@ -170,6 +171,9 @@ def main():
     ap.add_argument("--out", required=True, help="directory of the trials (made)")
     ap.add_argument("--kinds", default=",".join(KINDS))
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--parts", default="",
+                    help="files only: some parts (" + ", ".join(damage.PARTS) +
+                    "); the other trials of an earlier invocation on --out are kept")
     ap.add_argument("--bed-cache", default="/work/bedcache-new" if Path(
         "/work/bedcache-new").is_dir() else "",
                     help="a cache holding the quick bed, copied (never written)")
@@ -183,7 +187,9 @@ def main():
     old = ctx.out / "results.json"
     if old.exists():
         for d in json.loads(old.read_text()):
-            if d["kind"] not in args.kinds.split(","):
+            rerun = tuple(x for p in ctx.parts for x in damage.PARTS[p])
+            if d["kind"] not in args.kinds.split(",") or (
+                    rerun and d["kind"] == "files" and not d["name"].startswith(rerun)):
                 t = lib.Trial(d["kind"], d["name"], d["reproducer"])
                 ctx.trials.append(t.set(d["outcome"], d["failed"], d["detail"]))
     kinds = args.kinds.split(",")

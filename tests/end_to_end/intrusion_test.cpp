@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -120,6 +121,16 @@ TEST_F(EndToEnd, UsageErrorsExitTwo) {
   EXPECT_EQ(run("sweep x.toml --reuse " + (dir_ / "none").string()), 2);  // a failed check
   EXPECT_EQ(run("--version"), 0);
   EXPECT_EQ(run("run --help"), 0);
+  // An unknown subcommand is named, with the known ones (CLI11 alone says only that a
+  // subcommand is required).
+  const fs::path log = dir_ / "usage.log";
+  const std::string cmd = std::string(INTRUDE_BINARY) + " nonsense x.toml 2> " + log.string();
+  EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 2);
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("unknown subcommand 'nonsense': one of run, rft, simulate, sweep, analyze"),
+            std::string::npos)
+      << text;
 }
 
 }  // namespace
