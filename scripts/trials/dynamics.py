@@ -170,7 +170,7 @@ def concurrent_trials(ctx):
              [("simulate, same --out", 2, "simulate")] * 3)
     for what, n, mode in plans:
         d = ctx.new_dir("conc")
-        stagger = rng.choice([0.0, 0.05, 0.3])
+        stagger = rng.choice([0.0, 0.02, 0.05])  # within the second a tiny run lasts
         if mode == "sweep":
             concurrent_sweep(ctx, d, stagger, what)
             continue
