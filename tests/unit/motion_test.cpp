@@ -207,6 +207,48 @@ TEST(MotionChecks, ServoAndFreeBodyErrors) {
   EXPECT_TRUE(has(what, "body 'ball'") && has(what, "at least two rows")) << what;
 }
 
+// A motion table moves its body at most half the skin per step, as a prescribed velocity: the
+// fastest pair of rows (its move plus its turn times the body's extent, over their time apart)
+// is checked at setup, and the error names the body, the rows, the move and the rule.
+TEST(MotionChecks, TableFasterThanTheSkinAllows) {
+  // 2e-6 s steps, skin 0.5 mm: at most 125 m/s; the plate's extent is 8.5 mm.
+  const auto error_of = [](const std::vector<double>& time, const std::vector<Vec3>& position,
+                           const std::vector<double>& turn_about_z) -> std::string {
+    World w = testing::servo_plate_on_grains(0.5, 0.05, 1.0, 0.0);
+    Body& b = w.bodies[1];
+    b.motion.kind = MotionKind::kTable;
+    for (std::size_t k = 0; k < time.size(); ++k) {
+      b.motion.table.time.push_back(time[k]);
+      b.motion.table.position.push_back(b.reference + position[k]);
+      b.motion.table.orientation.push_back(from_axis_angle({0, 0, 1}, turn_about_z[k]));
+    }
+    try {
+      w.setup();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const auto has = [](const std::string& what, const std::string& s) {
+    return what.find(s) != std::string::npos;
+  };
+  EXPECT_EQ(error_of({0, 1e-3}, {{}, {0, 0, -0.1}}, {0, 0}), "");  // 100 m/s
+  std::string what = error_of({0, 1e-3, 2e-3}, {{}, {0, 0, -0.1}, {0, 0, -0.3}}, {0, 0, 0});
+  EXPECT_TRUE(has(what, "body 'plate'") && has(what, "rows 2 and 3") &&
+              has(what, " m in 0.001 s") && has(what, "moves up to 0.000399") &&
+              has(what, "skin / (2 dt) = 125"))
+      << what;
+  // The trials' table: 2 cm in 10 microseconds.
+  what = error_of({0, 1e-5}, {{}, {0, 0, -0.02}}, {0, 0});
+  EXPECT_TRUE(has(what, "rows 1 and 2") && has(what, "m in 1e-05 s")) << what;
+  // Turns: 0.5 rad in 0.1 ms moves the corners 8.5e-5 m per step, 2 rad 3.4e-4 m.
+  EXPECT_EQ(error_of({0, 1e-4}, {{}, {}}, {0, 0.5}), "");
+  what = error_of({0, 1e-4, 2e-4}, {{}, {}, {}}, {0, 0.5, 2.5});
+  EXPECT_TRUE(has(what, "rows 2 and 3") && has(what, "(0 m in 1e-04 s)") &&
+              has(what, "skin / (2 dt) = 125"))
+      << what;
+}
+
 // Save at step N, load into a fresh world of the same bodies, continue: the same state as the
 // run that did not stop (free body with grains; servo plate with grains).
 TEST(MotionCheckpoint, FreeAndServoBodiesContinueBitForBit) {

@@ -166,23 +166,43 @@ void Body::drift_free(double dt) {
 void Body::start(double dt, double skin) {
   const std::string who = "body '" + name + "': ";
   const auto fail = [&](const std::string& what) { throw std::invalid_argument(who + what); };
+  // The lists stay valid while no surface point moves more than half the skin between
+  // rebuilds; a body that moves that far in one step would pass through grains unseen.
+  const auto per_step = [&](const Vec3& v, const Vec3& w) {
+    return (norm(v) + (w == Vec3{} ? 0.0 : norm(w) * extent)) * dt;
+  };
+  const auto check_move = [&](double move, const std::string& where) {
+    if (!(move <= 0.5 * skin))
+      fail("moves up to " + num(move) + " m per step of " + num(dt) + " s" + where +
+           ", more than half the skin (" + num(0.5 * skin) +
+           " m): its speed must be <= skin / (2 dt) = " + num(0.5 * skin / dt) + " m/s");
+  };
   if (motion.kind == MotionKind::kPrescribed) {
-    // The lists stay valid while no surface point moves more than half the skin between
-    // rebuilds; a body that moves that far in one step would pass through grains unseen.
-    const auto per_step = [&](const Vec3& v, const Vec3& w) {
-      return (norm(v) + (w == Vec3{} ? 0.0 : norm(w) * extent)) * dt;
-    };
     double move = motion.segments.empty() ? per_step(velocity, angular_velocity) : 0.0;
     for (const MotionSegment& s : motion.segments)
       move = std::max(move, per_step(s.velocity, s.angular_velocity));
-    if (!(move <= 0.5 * skin))
-      fail("moves up to " + num(move) + " m per step of " + num(dt) +
-           " s, more than half the skin (" + num(0.5 * skin) +
-           " m): its speed must be <= skin / (2 dt) = " + num(0.5 * skin / dt) + " m/s");
+    check_move(move, "");
     return;
   }
   if (motion.kind == MotionKind::kTable) {
-    validate_table(motion.table, who + "motion table");
+    const MotionTable& t = motion.table;
+    validate_table(t, who + "motion table");
+    // Between rows the pose moves at a constant speed and turns at a constant rate: the
+    // fastest pair of rows bounds every step.
+    double move = 0.0;
+    std::size_t fastest = 0;
+    if (extent == 0.0) extent = extent_about(shape, reference);
+    for (std::size_t k = 0; k + 1 < t.time.size(); ++k) {
+      const double angle =
+          norm(rotation_vector(t.orientation[k + 1] * conjugate(t.orientation[k])));
+      const double path = norm(t.position[k + 1] - t.position[k]) + angle * extent;
+      const double m = path / (t.time[k + 1] - t.time[k]) * dt;
+      if (k == 0 || m > move) move = m, fastest = k;
+    }
+    const std::size_t k = fastest;
+    check_move(move, " between rows " + std::to_string(k + 1) + " and " + std::to_string(k + 2) +
+                         " of its motion table (" + num(norm(t.position[k + 1] - t.position[k])) +
+                         " m in " + num(t.time[k + 1] - t.time[k]) + " s)");
   } else if (motion.kind == MotionKind::kServo) {
     const ServoControl& s = motion.servo;
     if (!is_unit(s.axis))

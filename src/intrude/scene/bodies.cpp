@@ -240,7 +240,12 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
       }
     placed.body.push_back(world.bodies.size());
     placed.start_reference.push_back(b.reference);
-    world.add_body(std::move(b));
+    try {
+      world.add_body(std::move(b));  // a started world checks the motion against the step
+    } catch (const std::invalid_argument& e) {
+      if (spec.motion != BodyMotion::kTable) throw;
+      throw std::invalid_argument(fmt::format("{}.table = '{}': {}", key, spec.table, e.what()));
+    }
   }
   return placed;
 }
