@@ -164,8 +164,13 @@ int analyze_command(const AnalyzeOptions& o) {
     fmt::print("analysed {} cases of {}\n", n, dir.string());
     return 0;
   }
-  throw std::runtime_error("'" + dir.string() +
-                           "' is neither a run directory nor a sweep directory");
+  // Bad input, as a config error (exit code 2).
+  std::error_code ec;
+  const std::string why = !fs::exists(dir, ec)      ? "it does not exist"
+                          : !fs::is_directory(dir, ec) ? "it is a file"
+                                                       : "it has no summary.json and no cases/";
+  throw ConfigError("'" + dir.string() + "' is neither a run directory nor a sweep directory (" +
+                    why + "): give the --out directory of intrude run or of intrude sweep");
 }
 
 }  // namespace intrude::app

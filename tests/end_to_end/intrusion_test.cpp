@@ -121,16 +121,34 @@ TEST_F(EndToEnd, UsageErrorsExitTwo) {
   EXPECT_EQ(run("sweep x.toml --reuse " + (dir_ / "none").string()), 2);  // a failed check
   EXPECT_EQ(run("--version"), 0);
   EXPECT_EQ(run("run --help"), 0);
+  // What a command says on stderr, with its exit code.
+  const auto stderr_of = [&](const std::string& args, int& code) {
+    const fs::path log = dir_ / "usage.log";
+    const std::string cmd = std::string(INTRUDE_BINARY) + " " + args + " 2> " + log.string();
+    code = WEXITSTATUS(std::system(cmd.c_str()));
+    std::ifstream in(log);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
   // An unknown subcommand is named, with the known ones (CLI11 alone says only that a
   // subcommand is required).
-  const fs::path log = dir_ / "usage.log";
-  const std::string cmd = std::string(INTRUDE_BINARY) + " nonsense x.toml 2> " + log.string();
-  EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 2);
-  std::ifstream in(log);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  int code = 0;
+  std::string text = stderr_of("nonsense x.toml", code);
+  EXPECT_EQ(code, 2);
   EXPECT_NE(text.find("unknown subcommand 'nonsense': one of run, rft, simulate, sweep, analyze"),
             std::string::npos)
       << text;
+  // intrude analyze of what is not a run or sweep directory: missing, empty, a file.
+  fs::create_directories(dir_ / "empty");
+  for (const auto& [what, why] : {std::pair{dir_ / "none", "it does not exist"},
+                                  std::pair{dir_ / "empty", "no summary.json and no cases/"},
+                                  std::pair{config_, "it is a file"}}) {
+    text = stderr_of("analyze " + what.string(), code);
+    EXPECT_EQ(code, 2) << what;
+    EXPECT_NE(text.find(what.string() + "' is neither a run directory nor a sweep directory"),
+              std::string::npos)
+        << text;
+    EXPECT_NE(text.find(why), std::string::npos) << text;
+  }
 }
 
 }  // namespace
