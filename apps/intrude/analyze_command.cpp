@@ -166,7 +166,7 @@ int analyze_command(const AnalyzeOptions& o) {
   }
   // Bad input, as a config error (exit code 2).
   std::error_code ec;
-  const std::string why = !fs::exists(dir, ec)      ? "it does not exist"
+  const std::string why = !fs::exists(dir, ec)         ? "it does not exist"
                           : !fs::is_directory(dir, ec) ? "it is a file"
                                                        : "it has no summary.json and no cases/";
   throw ConfigError("'" + dir.string() + "' is neither a run directory nor a sweep directory (" +
