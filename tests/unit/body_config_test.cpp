@@ -1,10 +1,12 @@
 // [[intruders]] tables: every shape and motion read, written back and read again to the same
 // config; bad bodies are errors that name intruders[i].key, the value and the rule.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "intrude/boundary/mesh.hpp"
@@ -191,6 +193,76 @@ size = [0.05, 0.005, 0.005]
       }
     }
   }
+}
+
+// Overlaps that no vertex, edge midpoint or face centroid of either body reveals (identical
+// bodies, crossing bars, spheres and cylinders) are refused, naming both bodies and their
+// positions; bodies that touch or are merely close are accepted.
+TEST(BodyConfig, OverlappingBodiesAreRefusedTouchingOnesAccepted) {
+  const auto error_of = [](const std::string& first, const std::string& second) {
+    const RunConfig c = parse_run_config("[run]\nduration = 0.01\n[[intruders]]\nname = \"a\"\n" +
+                                             first + "\n[[intruders]]\nname = \"b\"\n" + second,
+                                         "t");
+    World w = make_container(c);
+    try {
+      add_bodies(w, c, 0.0);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string box = "shape = \"box\"\nsize = [0.05, 0.005, 0.005]\n";
+  const std::string bar = "shape = \"box\"\nsize = [0.005, 0.05, 0.005]\n";
+  const std::string at = "position = [0.1, 0.1, 0.001]\n";
+  const std::string same = error_of(box + at, box + at);
+  EXPECT_NE(same.find("intruders[1] ('b').position = [0.1, 0.1, 0.001]: the body starts inside "
+                      "intruders[0] ('a', position = [0.1, 0.1, 0.001])"),
+            std::string::npos)
+      << same;
+  EXPECT_NE(error_of(box + at, bar + at).find("starts inside intruders[0]"), std::string::npos);
+  const auto ball = [](double r, double x, double h) {
+    return fmt::format("shape = \"sphere\"\nradius = {}\nposition = [{}, 0.1, {}]\n", r, x, h);
+  };
+  EXPECT_EQ(error_of(ball(0.01, 0.1, 0.0), ball(0.01, 0.12, 0.0)), "accepted");  // touching
+  EXPECT_EQ(error_of(ball(0.01, 0.1, 0.0), ball(0.01, 0.1201, 0.0)), "accepted");
+  EXPECT_NE(error_of(ball(0.01, 0.1, 0.0), ball(0.01, 0.1199, 0.0)).find("inside intruders[0]"),
+            std::string::npos);
+  const auto rod = [](const char* axis, double x) {
+    return fmt::format(
+        "shape = \"cylinder\"\nradius = 0.004\nlength = 0.05\naxis = {}\nposition = [{}, 0.1, "
+        "0.0]\n",
+        axis, x);
+  };
+  EXPECT_NE(error_of(rod("[1, 0, 0]", 0.1), rod("[0, 1, 0]", 0.1)).find("inside intruders[0]"),
+            std::string::npos);
+  EXPECT_EQ(error_of(rod("[0, 1, 0]", 0.1), rod("[0, 1, 0]", 0.108)), "accepted");  // touching
+  EXPECT_NE(error_of(rod("[0, 1, 0]", 0.1), rod("[0, 1, 0]", 0.1079)).find("inside intruders[0]"),
+            std::string::npos);
+}
+
+// The trials' table (2 cm in 10 microseconds) is refused when the bodies are placed in a started
+// world, naming the body's table key and file, the rows and the rule.
+TEST(BodyConfig, TooFastTableNamesItsKey) {
+  const std::string table = ::testing::TempDir() + "intrude_fast_table.csv";
+  std::ofstream(table) << "t,x,y,z\n0,0,0,0\n0.00001,0,0,-0.02\n";
+  const RunConfig c = parse_run_config(
+      "[run]\nduration = 0.01\n[[intruders]]\nname = \"box\"\nshape = \"box\"\nsize = [0.01, "
+      "0.01, 0.01]\nmotion = \"table\"\ntable = \"" +
+          table + "\"\n",
+      "t");
+  World w = make_container(c);
+  w.setup();
+  try {
+    add_bodies(w, c, 0.05);
+    ADD_FAILURE() << "a table of 2000 m/s accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("intruders[0] ('box').table = '" + table + "': body 'box': moves up to"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("between rows 1 and 2"), std::string::npos) << what;
+  }
+  std::filesystem::remove(table);
 }
 
 // A free body needs a volume: an open mesh (a square of two triangles) is refused, naming the

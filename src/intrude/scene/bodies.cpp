@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "intrude/boundary/tessellate.hpp"
@@ -19,6 +20,46 @@ Vec3 vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 
 // Lowest point below the free surface (positive down).
 double depth_of(const Body& b, double surface_height) { return surface_height - lowest_point(b); }
+
+// A point inside both bodies by more than 1e-9 m, if one is found. Any overlap lies in the
+// intersection of the bodies' bounding boxes: none, nothing to look for (touching boxes meet
+// in a face of zero thickness). Then the sample points of each body's picture (vertices, edge
+// midpoints, triangle centroids) inside the other, and the centres of a 24^3 grid over that
+// intersection inside both (e.g. identical bodies, whose pictures lie on each other's
+// surfaces). Bodies that touch have no such point; an overlap thinner than the
+// grid's spacing may be missed.
+std::optional<Vec3> point_inside_both(const Body& a, const Body& b) {
+  constexpr double tol = 1e-9;
+  double lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 u{k == 0 ? 1.0 : 0.0, k == 1 ? 1.0 : 0.0, k == 2 ? 1.0 : 0.0};
+    lo[k] = std::max(support_point(a, -1.0 * u)[k], support_point(b, -1.0 * u)[k]);
+    hi[k] = std::min(support_point(a, u)[k], support_point(b, u)[k]);
+    if (!(hi[k] - lo[k] > 2.0 * tol)) return std::nullopt;
+  }
+  const auto in = [&](const Body& body, const Vec3& x) {
+    return body.surface_at(x).distance < -tol;
+  };
+  for (const auto& [one, other] : {std::pair{&a, &b}, std::pair{&b, &a}}) {
+    SurfaceTriangles s;
+    tessellate(*one, s);
+    for (const auto& t : s.triangles) {
+      const Vec3 &p0 = s.points[t[0]], &p1 = s.points[t[1]], &p2 = s.points[t[2]];
+      for (const Vec3& x : {p0, 0.5 * (p0 + p1), (1.0 / 3.0) * (p0 + p1 + p2)})
+        if (in(*other, x)) return x;
+    }
+  }
+  constexpr int n = 24;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        const Vec3 x{lo[0] + (i + 0.5) / n * (hi[0] - lo[0]),
+                     lo[1] + (j + 0.5) / n * (hi[1] - lo[1]),
+                     lo[2] + (k + 0.5) / n * (hi[2] - lo[2])};
+        if (in(a, x) && in(b, x)) return x;
+      }
+  return std::nullopt;
+}
 
 }  // namespace
 
@@ -217,26 +258,18 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
             key, spec.position[0], spec.position[1], spec.position[2], p.id[g], p.position[g].x,
             p.position[g].y, p.position[g].z, -gap, surface_height));
     }
-    // Nor inside another body: none of the sample points of its picture (vertices, edge
-    // midpoints, triangle centroids) inside the other, nor the other way round.
+    // Nor inside another body (they may touch).
     if (!start)
       for (std::size_t j = 0; j < placed.body.size(); ++j) {
         const Body& other = world.bodies[placed.body[j]];
-        const auto inside = [](const Body& a, const Body& by) {
-          SurfaceTriangles s;
-          tessellate(a, s);
-          const auto in = [&](const Vec3& x) { return by.surface_at(x).distance < -1e-9; };
-          for (const auto& t : s.triangles) {
-            const Vec3 &p0 = s.points[t[0]], &p1 = s.points[t[1]], &p2 = s.points[t[2]];
-            if (in(p0) || in(0.5 * (p0 + p1)) || in((1.0 / 3.0) * (p0 + p1 + p2))) return true;
-          }
-          return false;
-        };
-        if (inside(b, other) || inside(other, b))
+        const auto& pj = cfg.bodies[j].position;
+        if (const std::optional<Vec3> x = point_inside_both(b, other))
           throw std::invalid_argument(fmt::format(
-              "{}.position = [{}, {}, {}]: the body starts inside intruders[{}] ('{}'); bodies "
-              "do not touch each other, so they must start apart",
-              key, spec.position[0], spec.position[1], spec.position[2], j, other.name));
+              "{}.position = [{}, {}, {}]: the body starts inside intruders[{}] ('{}', position = "
+              "[{}, {}, {}]): the point ({:.4g}, {:.4g}, {:.4g}) m lies inside both; bodies do "
+              "not touch each other, so they must start apart (touching is allowed)",
+              key, spec.position[0], spec.position[1], spec.position[2], j, other.name, pj[0],
+              pj[1], pj[2], x->x, x->y, x->z));
       }
     placed.body.push_back(world.bodies.size());
     placed.start_reference.push_back(b.reference);
