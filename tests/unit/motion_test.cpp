@@ -166,44 +166,47 @@ TEST(PrincipalAxes, DiagonalisesATurnedTensor) {
   EXPECT_TRUE(diag.frame.is_identity());
 }
 
+// What setting up w throws (std::invalid_argument), or "" if it starts.
+std::string setup_error(World w) {
+  try {
+    w.setup();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool has(const std::string& what, const std::string& s) {
+  return what.find(s) != std::string::npos;
+}
+
 // The World checks motions at setup: each error names the body, the value and the rule.
 TEST(MotionChecks, ServoAndFreeBodyErrors) {
-  const auto error_of = [](World w) -> std::string {
-    try {
-      w.setup();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
-  const auto has = [](const std::string& what, const std::string& s) {
-    return what.find(s) != std::string::npos;
-  };
   // The cap: 2e-6 s steps, skin 0.25 d = 0.5 mm: v_max <= 125 m/s.
-  EXPECT_EQ(error_of(testing::servo_plate_on_grains(0.5, 120.0, 1.0, 0.0)), "");
-  std::string what = error_of(testing::servo_plate_on_grains(0.5, 130.0, 1.0, 0.0));
+  EXPECT_EQ(setup_error(testing::servo_plate_on_grains(0.5, 120.0, 1.0, 0.0)), "");
+  std::string what = setup_error(testing::servo_plate_on_grains(0.5, 130.0, 1.0, 0.0));
   EXPECT_TRUE(has(what, "body 'plate'") && has(what, "130") && has(what, "skin / (2 dt) = 125"))
       << what;
-  what = error_of(testing::servo_plate_on_grains(0.5, 0.0, 1.0, 0.0));
+  what = setup_error(testing::servo_plate_on_grains(0.5, 0.0, 1.0, 0.0));
   EXPECT_TRUE(has(what, "body 'plate'") && has(what, "cap > 0")) << what;
-  what = error_of(testing::servo_plate_on_grains(-1.0, 0.05, 1.0, 0.0));
+  what = setup_error(testing::servo_plate_on_grains(-1.0, 0.05, 1.0, 0.0));
   EXPECT_TRUE(has(what, "target force -1") && has(what, "> 0")) << what;
   World w = testing::servo_plate_on_grains(0.5, 0.05, 1.0, 0.0);
   w.bodies[1].motion.servo.axis = {0, 0, -2};
-  what = error_of(w);
+  what = setup_error(w);
   EXPECT_TRUE(has(what, "unit vector")) << what;
 
   World f = testing::free_ball_in_cloud(2, 0.5, 0.5);
   f.bodies[0].motion.free.mass = 0.0;
-  what = error_of(f);
+  what = setup_error(f);
   EXPECT_TRUE(has(what, "body 'ball'") && has(what, "mass 0 kg") && has(what, "> 0")) << what;
   World g = testing::free_ball_in_cloud(2, 0.5, 0.5);
   g.bodies[0].motion.free.inertia[0][0] = -1.0;
-  what = error_of(g);
+  what = setup_error(g);
   EXPECT_TRUE(has(what, "positive definite")) << what;
   World h = testing::free_ball_in_cloud(2, 0.5, 0.5);
   h.bodies[0].motion.kind = MotionKind::kTable;  // without rows
-  what = error_of(h);
+  what = setup_error(h);
   EXPECT_TRUE(has(what, "body 'ball'") && has(what, "at least two rows")) << what;
 }
 
@@ -222,15 +225,7 @@ TEST(MotionChecks, TableFasterThanTheSkinAllows) {
       b.motion.table.position.push_back(b.reference + position[k]);
       b.motion.table.orientation.push_back(from_axis_angle({0, 0, 1}, turn_about_z[k]));
     }
-    try {
-      w.setup();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
-  const auto has = [](const std::string& what, const std::string& s) {
-    return what.find(s) != std::string::npos;
+    return setup_error(w);
   };
   EXPECT_EQ(error_of({0, 1e-3}, {{}, {0, 0, -0.1}}, {0, 0}), "");  // 100 m/s
   std::string what = error_of({0, 1e-3, 2e-3}, {{}, {0, 0, -0.1}, {0, 0, -0.3}}, {0, 0, 0});
