@@ -56,15 +56,20 @@ TEST(World, SameResultForOneAndTwoThreadsOverSeveralBlocks) {
 // Which thread runs which blocks follows the threads' measured speed; the results must not
 // depend on it. Two threads with the even split and with a lopsided one (thread 0 runs one
 // block, thread 1 the rest): the same state bit for bit.
+// The grains of `cfg` inserted and set up, on the team size of the caller (not adapted).
+World inserted_on_fixed_team(RunConfig cfg) {
+  cfg.run.adapt_threads = false;
+  World w = make_container(cfg);
+  insert_particles(w, cfg, particle_count_for(cfg));
+  w.setup();
+  return w;
+}
+
 TEST(World, SameResultForAnyBlockSplit) {
-  const RunConfig cfg = medium_config();
   const int saved = omp_get_max_threads();
   omp_set_num_threads(2);
-  World even = make_container(cfg), lopsided = make_container(cfg);
-  insert_particles(even, cfg, particle_count_for(cfg));
-  insert_particles(lopsided, cfg, particle_count_for(cfg));
-  even.setup();
-  lopsided.setup();
+  World even = inserted_on_fixed_team(medium_config());
+  World lopsided = inserted_on_fixed_team(medium_config());
   const std::size_t nblocks = even.block_split().empty() ? 0 : even.block_split().back();
   ASSERT_GE(nblocks, 4u);
   even.set_block_split({0, nblocks / 2, nblocks});
@@ -80,15 +85,10 @@ TEST(World, SameResultForAnyBlockSplit) {
 // unfinished step and the next, which does its kick: the same state as on two threads
 // throughout, bit for bit.
 TEST(World, SameResultWhenTheTeamSizeChangesBetweenSteps) {
-  RunConfig cfg = medium_config();
-  cfg.run.adapt_threads = false;
   const int saved = omp_get_max_threads();
   omp_set_num_threads(2);
-  World fixed = make_container(cfg), changing = make_container(cfg);
-  insert_particles(fixed, cfg, particle_count_for(cfg));
-  insert_particles(changing, cfg, particle_count_for(cfg));
-  fixed.setup();
-  changing.setup();
+  World fixed = inserted_on_fixed_team(medium_config());
+  World changing = inserted_on_fixed_team(medium_config());
   constexpr int kSteps = 3000;
   fixed.run(kSteps);
   for (int s = 0; s < kSteps; ++s) {
