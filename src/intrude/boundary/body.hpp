@@ -43,11 +43,14 @@ struct Body {
   // What a grain's contact needs of the body at the grain's centre x: the signed distance and
   // outward normal of the closest surface point, and that point's velocity v + w x r.
   SurfaceContact surface_at(const Vec3& x) const {
-    const SurfacePoint sp = orientation.is_identity() ? closest_point(shape, x) : turned_closest(x);
-    if (angular_velocity == Vec3{}) return {sp.distance, sp.normal, velocity};
-    const Vec3 r = x - sp.distance * sp.normal - reference;
-    return {sp.distance, sp.normal, velocity + cross(angular_velocity, r)};
+    return contact_at(x, [&](const Vec3& y) { return closest_point(shape, y); });
   }
+  // The same with a mesh's warm start `hint` (TriangleMesh::closest(x, hint)): the same result,
+  // far cheaper for a mesh when the hint is the triangle of the grain's last query.
+  SurfaceContact surface_at(const Vec3& x, std::uint32_t& hint) const {
+    return contact_at(x, [&](const Vec3& y) { return closest_point(shape, y, hint); });
+  }
+  bool is_mesh() const { return std::holds_alternative<MeshShape>(shape); }
   // Moves the body over the time step [time, time + dt]: its motion sets the velocities for
   // the step, then the pose advances with them (a free body drifts with the velocities of its
   // first half kick).
@@ -68,8 +71,17 @@ struct Body {
   void drift_free(double dt);
   void kick_free(double half_dt, const Vec3& gravity);
   Vec3 free_angular_velocity() const;
-  SurfacePoint turned_closest(const Vec3& x) const {
-    SurfacePoint sp = closest_point(shape, reference + rotate_inverse(orientation, x - reference));
+  // surface_at by the shape's query `closest` in the stored placement.
+  template <class Closest>
+  SurfaceContact contact_at(const Vec3& x, const Closest& closest) const {
+    const SurfacePoint sp = orientation.is_identity() ? closest(x) : turned_closest(x, closest);
+    if (angular_velocity == Vec3{}) return {sp.distance, sp.normal, velocity};
+    const Vec3 r = x - sp.distance * sp.normal - reference;
+    return {sp.distance, sp.normal, velocity + cross(angular_velocity, r)};
+  }
+  template <class Closest>
+  SurfacePoint turned_closest(const Vec3& x, const Closest& closest) const {
+    SurfacePoint sp = closest(reference + rotate_inverse(orientation, x - reference));
     sp.normal = rotate(orientation, sp.normal);
     return sp;
   }
@@ -80,6 +92,11 @@ struct BoundaryList {
   std::vector<std::uint32_t> particle;
   std::vector<std::uint32_t> body;
   std::vector<Vec3> spring;
+  // Per entry of a mesh body, the triangle closest at the last query (TriangleMesh::kNoHint
+  // before the first): a cache that makes the next query cheaper and never changes its result.
+  // Carried over at rebuilds like the springs; not in checkpoints (a restored list starts
+  // without hints).
+  std::vector<std::uint32_t> hint;
   std::size_t size() const { return particle.size(); }
   long find(std::uint32_t p, std::uint32_t b) const;
 };

@@ -334,19 +334,33 @@ SurfacePoint TriangleMesh::closest_tree(const Vec3& x, std::uint32_t seed) const
   return surface_point(x, t, best);
 }
 
-SurfacePoint TriangleMesh::closest(const Vec3& x) const {
-  if (!prepared()) return closest_tree(x, kNone);
+bool TriangleMesh::cell_seed(const Vec3& x, std::uint32_t& seed) const {
   const double inv = 1.0 / cell_;
   const double fx = (x.x - origin_.x) * inv, fy = (x.y - origin_.y) * inv,
                fz = (x.z - origin_.z) * inv;
   if (!(fx >= 0.0 && fy >= 0.0 && fz >= 0.0 && fx < n_[0] && fy < n_[1] && fz < n_[2]))
-    return {kInf, Vec3{}};
+    return false;
   const std::size_t cell =
       (static_cast<std::size_t>(fz) * n_[1] + static_cast<std::size_t>(fy)) * n_[0] +
       static_cast<std::size_t>(fx);
-  const std::uint32_t seed = seed_[cell];
-  if (seed == kNone && (inside_.empty() || !inside_[cell])) return {kInf, Vec3{}};
+  seed = seed_[cell];
+  return seed != kNone || (!inside_.empty() && inside_[cell]);
+}
+
+SurfacePoint TriangleMesh::closest(const Vec3& x) const {
+  if (!prepared()) return closest_tree(x, kNone);
+  std::uint32_t seed = kNone;
+  if (!cell_seed(x, seed)) return {kInf, Vec3{}};
   return closest_tree(x, seed);
+}
+
+SurfacePoint TriangleMesh::closest(const Vec3& x, std::uint32_t& hint) const {
+  std::uint32_t seed = kNone;
+  if (prepared() && !cell_seed(x, seed)) return {kInf, Vec3{}};
+  if (hint < tri_.size()) seed = hint;
+  TrianglePoint best;
+  hint = nearest(x, seed, kInf, best);
+  return surface_point(x, hint, best);
 }
 
 void TriangleMesh::prepare(double reach) {

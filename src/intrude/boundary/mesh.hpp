@@ -74,6 +74,15 @@ class TriangleMesh {
   // point inside a closed mesh; a point in a cell farther than reach (outside), or off the
   // grid, gets distance +infinity and a zero normal: no contact.
   SurfacePoint closest(const Vec3& x) const;
+  // A hint's value before its first query: no triangle to start from.
+  static constexpr std::uint32_t kNoHint = 0xffffffffu;
+  // closest(x) with a warm start: the search's first bound is the distance of triangle `hint`
+  // (the one found for the same grain at its last query: far nearer than the cell's seed, so
+  // that the tree search prunes almost everything) instead of the cell's seed's; `hint` is set
+  // to the triangle found. The result is closest(x)'s bit for bit, whatever the hint (the search
+  // is exact from any start; kNoHint or an index out of range starts from the cell's seed); no
+  // contact (+infinity) leaves the hint as it was.
+  SurfacePoint closest(const Vec3& x, std::uint32_t& hint) const;
   // The same over every triangle in order, without grid or tree (the tests' reference).
   SurfacePoint closest_brute_force(const Vec3& x) const;
 
@@ -102,6 +111,9 @@ class TriangleMesh {
   std::uint32_t nearest(const Vec3& x, std::uint32_t seed, double bound2,
                         TrianglePoint& best) const;
   SurfacePoint closest_tree(const Vec3& x, std::uint32_t seed) const;
+  // The seed of x's grid cell (kNone if none); false when x gets no contact (off the grid, or
+  // in a cell farther than reach from the surface and not inside). Only for a prepared mesh.
+  bool cell_seed(const Vec3& x, std::uint32_t& seed) const;
   SurfacePoint surface_point(const Vec3& x, std::uint32_t t, const TrianglePoint& r) const;
 
   std::string name_;

@@ -146,6 +146,13 @@ inline SurfacePoint closest_point(const Shape& s, const Vec3& x) {
   return std::visit([&](const auto& shape) { return shape.closest(x); }, s);
 }
 
+// closest_point with a mesh's warm start (TriangleMesh::closest(x, hint): the same result);
+// the analytic shapes ignore the hint.
+inline SurfacePoint closest_point(const Shape& s, const Vec3& x, std::uint32_t& hint) {
+  if (const auto* m = std::get_if<MeshShape>(&s)) return m->mesh->closest(x - m->center, hint);
+  return closest_point(s, x);
+}
+
 // The largest distance of a point of the shape from `p` (an upper bound; infinite for a plane).
 inline double extent_about(const Shape& s, const Vec3& p) {
   return std::visit(

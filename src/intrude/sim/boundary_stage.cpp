@@ -17,6 +17,8 @@ void World::boundary_stage(double spring_dt) {
   const auto& x = particles.position;
   const int max_threads = omp_get_max_threads();
   const std::size_t ne = boundary_.size();
+  // A list restored from a checkpoint comes without hints.
+  if (boundary_.hint.size() != ne) boundary_.hint.assign(ne, TriangleMesh::kNoHint);
   if (wall_batches_.size() < static_cast<std::size_t>(max_threads))
     wall_batches_.resize(max_threads);
   const auto flush_walls = [&](WallBatch& b) {
@@ -54,7 +56,11 @@ void World::boundary_stage(double spring_dt) {
       const Body& body = bodies[boundary_.body[e]];
       const GrainShape& gs = shape[p];
       const GrainMotion& gm = motion[p];
-      const SurfaceContact sp = body.surface_at(Vec3{gs.x, gs.y, gs.z});
+      // A mesh starts its search from the grain's last triangle; the analytic shapes take the
+      // plain query.
+      const Vec3 xp{gs.x, gs.y, gs.z};
+      const SurfaceContact sp =
+          body.is_mesh() ? body.surface_at(xp, boundary_.hint[e]) : body.surface_at(xp);
       if (gs.r - sp.distance <= 0.0) {
         boundary_.spring[e] = {};
         boundary_force_[e] = boundary_torque_[e] = boundary_body_torque_[e] = {};

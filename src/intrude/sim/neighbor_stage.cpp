@@ -78,7 +78,10 @@ void World::rebuild() {
     const std::uint32_t p = fresh_boundary.particle[e];
     const std::uint32_t op = old_of_new.empty() ? p : old_of_new[p];
     const long k = boundary_.find(op, fresh_boundary.body[e]);
-    if (k >= 0) fresh_boundary.spring[e] = boundary_.spring[static_cast<std::size_t>(k)];
+    if (k < 0) continue;
+    fresh_boundary.spring[e] = boundary_.spring[static_cast<std::size_t>(k)];
+    if (static_cast<std::size_t>(k) < boundary_.hint.size())
+      fresh_boundary.hint[e] = boundary_.hint[static_cast<std::size_t>(k)];
   }
   boundary_ = std::move(fresh_boundary);
   index_lists();
@@ -139,6 +142,7 @@ void World::build_boundary_list(BoundaryList& out) const {
         out.body.push_back(static_cast<std::uint32_t>(b));
       }
   out.spring.assign(out.particle.size(), Vec3{});
+  out.hint.assign(out.particle.size(), TriangleMesh::kNoHint);
 }
 
 }  // namespace intrude
