@@ -165,6 +165,42 @@ TEST(Mesh, IndexAgreesWithEveryTriangle) {
   }
 }
 
+// The warm start is a cache: from any hint (none, out of range, a far triangle, the last
+// query's) the query gives closest(x) bit for bit, and leaves the triangle found as the hint.
+TEST(Mesh, WarmStartGivesTheSameResultFromAnyHint) {
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  TriangleMesh mesh = make_box_mesh({0.025, 0.0025, 0.004}, 9);
+  const double reach = 0.003;
+  mesh.prepare(reach);
+  const Vec3 lo = mesh.lower(), hi = mesh.upper();
+  std::uint32_t walking = TriangleMesh::kNoHint;  // follows the points like a grain's hint
+  int hits = 0;
+  for (int rep = 0; rep < 20000; ++rep) {
+    const Vec3 f{0.5 + 0.6 * u(rng), 0.5 + 0.6 * u(rng), 0.5 + 0.6 * u(rng)};
+    const Vec3 x = lo + Vec3{f.x * (hi.x - lo.x + 2 * reach) - reach,
+                             f.y * (hi.y - lo.y + 2 * reach) - reach,
+                             f.z * (hi.z - lo.z + 2 * reach) - reach};
+    const SurfacePoint want = mesh.closest(x);
+    const std::uint32_t far = static_cast<std::uint32_t>(rep % mesh.triangle_count());
+    for (std::uint32_t h :
+         {TriangleMesh::kNoHint, static_cast<std::uint32_t>(mesh.triangle_count()), far, walking}) {
+      std::uint32_t hint = h;
+      const SurfacePoint got = mesh.closest(x, hint);
+      EXPECT_EQ(got.distance, want.distance);
+      EXPECT_EQ(got.normal, want.normal);
+      if (std::isfinite(want.distance)) {
+        EXPECT_LT(hint, mesh.triangle_count());
+      } else {
+        EXPECT_EQ(hint, h);
+      }
+      if (h == walking) walking = hint;
+    }
+    hits += std::isfinite(want.distance);
+  }
+  EXPECT_GT(hits, 2000);
+}
+
 TEST(Mesh, DeepInsideAClosedMeshIsExact) {
   TriangleMesh cyl = make_cylinder_mesh(0.05, 0.05, 32);  // far wider than the reach
   cyl.prepare(0.002);
