@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <memory>
+#include <sstream>
 
 #include "../support/scenes.hpp"
 #include "intrude/sim/world.hpp"
@@ -22,8 +23,8 @@ struct Outcome {
   double max_contacts = 0;  // largest number of boundary contacts the grain had at once
 };
 
-Outcome bounce(bool mesh, const Vec3& start, const Vec3& velocity, double friction,
-               double time, const Vec3& spin = {}) {
+Outcome bounce(bool mesh, const Vec3& start, const Vec3& velocity, double friction, double time,
+               const Vec3& spin = {}) {
   World w = testing::two_material_world(2500.0, 5e6, 0.3, 0.5, friction);
   w.settings.timestep = 1e-6;
   Body b;
@@ -109,6 +110,35 @@ TEST(MeshBody, SlidingAcrossTrianglesKeepsOneContactAndItsSpring) {
   const Outcome analytic = slide(false), meshed = slide(true);
   EXPECT_GT(analytic.x.x - start.x, 0.01);  // crossed at least four triangle columns
   expect_same(analytic, meshed, 1e-9);
+}
+
+// The warm-start hints are not checkpointed: a run restored mid-slide (its grain on the mesh,
+// its list without hints) continues bit for bit as the run that did not stop.
+TEST(MeshBody, CheckpointedSlideContinuesBitForBit) {
+  const auto world = [] {
+    World w = testing::two_material_world(2500.0, 5e6, 0.3, 0.5, 0.3);
+    w.settings.timestep = 1e-6;
+    w.settings.gravity = {0, 0, -9.81};
+    Body b;
+    b.material = 1;
+    b.reference = kCentre;
+    b.shape = MeshShape{kCentre, std::make_shared<TriangleMesh>(make_box_mesh(kHalf, 4))};
+    w.bodies.push_back(b);
+    w.particles.add(kCentre + Vec3{-0.008, -0.001, kHalf.z + kR - 1e-6}, {0.4, 0.1, 0.0}, {}, kR,
+                    2500.0, 0);
+    return w;
+  };
+  World straight = world();
+  for (int s = 0; s < 6000; ++s) straight.step();
+  World first = world();
+  for (int s = 0; s < 3000; ++s) first.step();
+  std::stringstream file;
+  first.save(file);
+  World resumed = world();
+  resumed.load(file);
+  for (int s = 0; s < 3000; ++s) resumed.step();
+  EXPECT_EQ(resumed.state_checksum(), straight.state_checksum());
+  EXPECT_GT(norm2(resumed.bodies[0].force), 0.0);  // still in contact
 }
 
 }  // namespace

@@ -178,9 +178,9 @@ TEST(Mesh, WarmStartGivesTheSameResultFromAnyHint) {
   int hits = 0;
   for (int rep = 0; rep < 20000; ++rep) {
     const Vec3 f{0.5 + 0.6 * u(rng), 0.5 + 0.6 * u(rng), 0.5 + 0.6 * u(rng)};
-    const Vec3 x = lo + Vec3{f.x * (hi.x - lo.x + 2 * reach) - reach,
-                             f.y * (hi.y - lo.y + 2 * reach) - reach,
-                             f.z * (hi.z - lo.z + 2 * reach) - reach};
+    const Vec3 x =
+        lo + Vec3{f.x * (hi.x - lo.x + 2 * reach) - reach, f.y * (hi.y - lo.y + 2 * reach) - reach,
+                  f.z * (hi.z - lo.z + 2 * reach) - reach};
     const SurfacePoint want = mesh.closest(x);
     const std::uint32_t far = static_cast<std::uint32_t>(rep % mesh.triangle_count());
     for (std::uint32_t h :
