@@ -80,21 +80,29 @@ TEST(MeshBody, ReboundOffAMeshBoxIsTheAnalyticBoxs) {
 // Sliding along the top face across many triangles (4 x 4 divisions: 8 triangle edges crossed)
 // under gravity: one contact throughout, and the friction (spring carried over the edges) gives
 // the analytic face's motion.
+const Vec3 kSlideStart = kCentre + Vec3{-0.008, -0.001, kHalf.z + kR - 1e-6};
+
+// A grain set sliding along the top face of the box (mesh or analytic) under gravity.
+World slide_world(bool mesh) {
+  World w = testing::two_material_world(2500.0, 5e6, 0.3, 0.5, 0.3);
+  w.settings.timestep = 1e-6;
+  w.settings.gravity = {0, 0, -9.81};
+  Body b;
+  b.material = 1;
+  b.reference = kCentre;
+  if (mesh)
+    b.shape = MeshShape{kCentre, std::make_shared<TriangleMesh>(make_box_mesh(kHalf, 4))};
+  else
+    b.shape = Prism{kCentre, kHalf};
+  w.bodies.push_back(b);
+  w.particles.add(kSlideStart, {0.4, 0.1, 0.0}, {}, kR, 2500.0, 0);
+  return w;
+}
+
 TEST(MeshBody, SlidingAcrossTrianglesKeepsOneContactAndItsSpring) {
-  const Vec3 start = kCentre + Vec3{-0.008, -0.001, kHalf.z + kR - 1e-6};
+  const Vec3 start = kSlideStart;
   const auto slide = [&](bool mesh) {
-    World w = testing::two_material_world(2500.0, 5e6, 0.3, 0.5, 0.3);
-    w.settings.timestep = 1e-6;
-    w.settings.gravity = {0, 0, -9.81};
-    Body b;
-    b.material = 1;
-    b.reference = kCentre;
-    if (mesh)
-      b.shape = MeshShape{kCentre, std::make_shared<TriangleMesh>(make_box_mesh(kHalf, 4))};
-    else
-      b.shape = Prism{kCentre, kHalf};
-    w.bodies.push_back(b);
-    w.particles.add(start, {0.4, 0.1, 0.0}, {}, kR, 2500.0, 0);
+    World w = slide_world(mesh);
     Outcome o;
     for (int s = 0; s < 30000; ++s) {
       w.step();
@@ -115,19 +123,7 @@ TEST(MeshBody, SlidingAcrossTrianglesKeepsOneContactAndItsSpring) {
 // The warm-start hints are not checkpointed: a run restored mid-slide (its grain on the mesh,
 // its list without hints) continues bit for bit as the run that did not stop.
 TEST(MeshBody, CheckpointedSlideContinuesBitForBit) {
-  const auto world = [] {
-    World w = testing::two_material_world(2500.0, 5e6, 0.3, 0.5, 0.3);
-    w.settings.timestep = 1e-6;
-    w.settings.gravity = {0, 0, -9.81};
-    Body b;
-    b.material = 1;
-    b.reference = kCentre;
-    b.shape = MeshShape{kCentre, std::make_shared<TriangleMesh>(make_box_mesh(kHalf, 4))};
-    w.bodies.push_back(b);
-    w.particles.add(kCentre + Vec3{-0.008, -0.001, kHalf.z + kR - 1e-6}, {0.4, 0.1, 0.0}, {}, kR,
-                    2500.0, 0);
-    return w;
-  };
+  const auto world = [] { return slide_world(true); };
   World straight = world();
   for (int s = 0; s < 6000; ++s) straight.step();
   World first = world();
