@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <memory>
+#include <sstream>
 
 #include "../support/scenes.hpp"
 #include "intrude/sim/world.hpp"
@@ -22,9 +23,9 @@ struct Outcome {
   double max_contacts = 0;  // largest number of boundary contacts the grain had at once
 };
 
-// One grain and the box (analytic or a mesh of 4 x 4 divisions per face), stepped for `time`.
-Outcome run_grain(bool mesh, const Vec3& start, const Vec3& velocity, const Vec3& spin,
-                  double friction, const Vec3& gravity, double time) {
+// One grain and the box (analytic or a mesh of 4 x 4 divisions per face).
+World grain_world(bool mesh, const Vec3& start, const Vec3& velocity, const Vec3& spin,
+                  double friction, const Vec3& gravity) {
   World w = testing::two_material_world(2500.0, 5e6, 0.3, 0.5, friction);
   w.settings.timestep = 1e-6;
   w.settings.gravity = gravity;
@@ -37,6 +38,13 @@ Outcome run_grain(bool mesh, const Vec3& start, const Vec3& velocity, const Vec3
     b.shape = Prism{kCentre, kHalf};
   w.bodies.push_back(b);
   w.particles.add(start, velocity, spin, kR, 2500.0, 0);
+  return w;
+}
+
+// The same, stepped for `time`.
+Outcome run_grain(bool mesh, const Vec3& start, const Vec3& velocity, const Vec3& spin,
+                  double friction, const Vec3& gravity, double time) {
+  World w = grain_world(mesh, start, velocity, spin, friction, gravity);
   Outcome o;
   const auto steps = static_cast<std::uint64_t>(std::llround(time / w.settings.timestep));
   for (std::uint64_t s = 0; s < steps; ++s) {
@@ -86,14 +94,38 @@ TEST(MeshBody, ReboundOffAMeshBoxIsTheAnalyticBoxs) {
 // Sliding along the top face across many triangles (4 x 4 divisions: 8 triangle edges crossed)
 // under gravity: one contact throughout, and the friction (spring carried over the edges) gives
 // the analytic face's motion.
+const Vec3 kSlideStart = kCentre + Vec3{-0.008, -0.001, kHalf.z + kR - 1e-6};
+
+// A grain set sliding along the top face of the box (mesh or analytic) under gravity.
+World slide_world(bool mesh) {
+  return grain_world(mesh, kSlideStart, {0.4, 0.1, 0.0}, {}, 0.3, {0, 0, -9.81});
+}
+
 TEST(MeshBody, SlidingAcrossTrianglesKeepsOneContactAndItsSpring) {
-  const Vec3 start = kCentre + Vec3{-0.008, -0.001, kHalf.z + kR - 1e-6};
+  const Vec3 start = kSlideStart;
   const auto slide = [&](bool mesh) {
     return run_grain(mesh, start, {0.4, 0.1, 0.0}, {}, 0.3, {0, 0, -9.81}, 0.03);
   };
   const Outcome analytic = slide(false), meshed = slide(true);
   EXPECT_GT(analytic.x.x - start.x, 0.01);  // crossed at least four triangle columns
   expect_same(analytic, meshed, 1e-9);
+}
+
+// The warm-start hints are not checkpointed: a run restored mid-slide (its grain on the mesh,
+// its list without hints) continues bit for bit as the run that did not stop.
+TEST(MeshBody, CheckpointedSlideContinuesBitForBit) {
+  const auto world = [] { return slide_world(true); };
+  World straight = world();
+  for (int s = 0; s < 6000; ++s) straight.step();
+  World first = world();
+  for (int s = 0; s < 3000; ++s) first.step();
+  std::stringstream file;
+  first.save(file);
+  World resumed = world();
+  resumed.load(file);
+  for (int s = 0; s < 3000; ++s) resumed.step();
+  EXPECT_EQ(resumed.state_checksum(), straight.state_checksum());
+  EXPECT_GT(norm2(resumed.bodies[0].force), 0.0);  // still in contact
 }
 
 }  // namespace

@@ -17,6 +17,8 @@ void World::boundary_stage(double spring_dt) {
   const auto& x = particles.position;
   const int max_threads = omp_get_max_threads();
   const std::size_t ne = boundary_.size();
+  // A list restored from a checkpoint comes without hints.
+  if (boundary_.hint.size() != ne) boundary_.hint.assign(ne, TriangleMesh::kNoHint);
   if (wall_batches_.size() < static_cast<std::size_t>(max_threads))
     wall_batches_.resize(max_threads);
   const auto flush_walls = [&](WallBatch& b) {
@@ -58,9 +60,13 @@ void World::boundary_stage(double spring_dt) {
       const Body& body = bodies[boundary_.body[e]];
       const GrainShape& gs = shape[p];
       const GrainMotion& gm = motion[p];
+      // A mesh starts its search from the grain's last triangle; a body that only translates
+      // needs the shape's closest point alone.
       const Vec3 xg{gs.x, gs.y, gs.z};
       SurfaceContact sp;
-      if (translates_only[boundary_.body[e]]) {
+      if (body.is_mesh()) {
+        sp = body.surface_at(xg, boundary_.hint[e]);
+      } else if (translates_only[boundary_.body[e]]) {
         const SurfacePoint c = closest_point(body.shape, xg);
         sp = {c.distance, c.normal, body.velocity};
       } else {
