@@ -91,6 +91,46 @@ TEST(Config, BedCacheKeyDependsOnlyOnBedParameters) {
   EXPECT_EQ(config_to_json(parse_run_config(config_to_toml(rep), "resolved")), config_to_json(rep));
 }
 
+// Tapping makes another bed (the count and the speed both); without taps the tap keys are not
+// written, so untapped beds keep their keys.
+TEST(Config, TapKeysChangeTheBedKeyOnlyWhenTapping) {
+  const RunConfig a = parse_run_config("", "t");
+  const RunConfig tapped = parse_run_config("", "t", {"bed.taps=5"});
+  const RunConfig more = parse_run_config("", "t", {"bed.taps=6"});
+  const RunConfig faster = parse_run_config("", "t", {"bed.taps=5", "bed.tap_velocity=0.5"});
+  const RunConfig off = parse_run_config("", "t", {"bed.taps=0", "bed.tap_velocity=0.5"});
+  EXPECT_EQ(tapped.bed.taps, 5);
+  EXPECT_DOUBLE_EQ(faster.bed.tap_velocity, 0.5);
+  EXPECT_NE(bed_cache_key(a), bed_cache_key(tapped));
+  EXPECT_NE(bed_cache_key(tapped), bed_cache_key(more));
+  EXPECT_NE(bed_cache_key(tapped), bed_cache_key(faster));
+  EXPECT_EQ(bed_cache_key(a), bed_cache_key(off));
+  EXPECT_FALSE(config_to_json(off)["bed"].contains("taps"));
+  EXPECT_FALSE(config_to_json(off)["bed"].contains("tap_velocity"));
+  EXPECT_EQ(config_to_json(parse_run_config(config_to_toml(faster), "resolved")),
+            config_to_json(faster));
+}
+
+// Taps follow a plain pour only; a bad value names the key.
+TEST(Config, TapsNeedAPlainPour) {
+  const auto message = [](const std::vector<std::string>& o) {
+    try {
+      parse_run_config("", "t", o);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message({"bed.taps=3", "bed.packing_fraction=0.62"}).find("bed.taps"),
+            std::string::npos);
+  EXPECT_NE(message({"bed.taps=3", "bed.method=deposit"}).find("bed.taps"), std::string::npos);
+  EXPECT_NE(message({"bed.taps=3", "bed.replicate=[2, 2]"}).find("bed.taps"), std::string::npos);
+  EXPECT_NE(message({"bed.taps=-1"}).find("bed.taps"), std::string::npos);
+  EXPECT_NE(message({"bed.taps=2", "bed.tap_velocity=0"}).find("bed.tap_velocity"),
+            std::string::npos);
+  EXPECT_EQ(message({"bed.taps=3"}), "");
+}
+
 // The bed-cache key of the quick example as the code before the key table computed it: a
 // change here invalidates every cached bed (bump "format" in bed_key_json on purpose instead).
 TEST(Config, BedKeyOfTheQuickExampleIsPinned) {

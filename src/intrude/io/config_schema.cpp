@@ -34,6 +34,7 @@ bool polydisperse(const RunConfig& c) { return c.particles.polydisperse(); }
 bool compacted(const RunConfig& c) { return c.bed.compact_packing_fraction > 0.0; }
 bool deposited(const RunConfig& c) { return c.bed.method == BedMethod::kDeposit; }
 bool replicated(const RunConfig& c) { return c.bed.replicate_x * c.bed.replicate_y > 1; }
+bool tapped(const RunConfig& c) { return c.bed.taps > 0; }
 
 constexpr FieldAccess kSnapshotDepths{
     .get = field<&RunConfig::output, &OutputSpec::snapshot_depths>().get,
@@ -363,6 +364,23 @@ const KeyDef kKeys[] = {
              c.bed.densify_friction = densify_friction_for(c.bed.packing_fraction);
          },
      .default_text = "from bed.packing_fraction if > 0 (docs/physics.md 7.4), else 0.1"},
+    {.key = "bed.taps",
+     .type = KeyType::kInteger,
+     .unit = "",
+     .allowed = {.lo = 0.0, .hi = 10000.0, .lo_open = false, .hi_open = false},
+     .help = "taps after a plain pour: every grain gets bed.tap_velocity upwards at once, then "
+             "the bed lands and settles, docs/physics.md 7.4a; 0: no taps",
+     .flags = kBedKey,
+     .access = field<&RunConfig::bed, &BedSpec::taps>(),
+     .written = tapped},
+    {.key = "bed.tap_velocity",
+     .type = KeyType::kNumber,
+     .unit = "m/s",
+     .allowed = kPositive,
+     .help = "upward velocity every grain is given at each tap (lift height v^2 / 2g)",
+     .flags = kBedKey,
+     .access = field<&RunConfig::bed, &BedSpec::tap_velocity>(),
+     .written = tapped},
     {.key = "bed.wall_margin_over_d",
      .type = KeyType::kNumber,
      .unit = "d",
@@ -623,6 +641,26 @@ const KeyRelation kRelations[] = {
               "must be 0 with bed.method = \"deposit\" (densifying is a pour with reduced "
               "friction)");
      }},
+    {"bed.taps",
+     "0 unless a plain pour (bed.method = \"pour\", bed.packing_fraction = 0, no "
+     "bed.replicate)",
+     [](const RunConfig& c, const GivenKeys&) {
+       if (!tapped(c)) return;
+       const std::string taps = std::to_string(c.bed.taps);
+       if (deposited(c))
+         fail("bed.taps", taps,
+              "must be 0 with bed.method = \"deposit\" (taps follow a plain pour)");
+       if (c.bed.packing_fraction > 0.0)
+         fail("bed.taps", taps,
+              fmt::format("must be 0 with bed.packing_fraction = {} (taps follow a plain pour with "
+                          "the real friction; set bed.packing_fraction = 0 to tap)",
+                          c.bed.packing_fraction));
+       if (replicated(c))
+         fail("bed.taps", taps,
+              fmt::format("must be 0 with bed.replicate = [{}, {}] (the whole container is poured "
+                          "and tapped)",
+                          c.bed.replicate_x, c.bed.replicate_y));
+     }},
     // A period must exceed twice the interaction range (~2.5 d); 5 d also keeps the patch wider
     // than the correlations of a random packing.
     {"bed.replicate",
@@ -852,7 +890,7 @@ RunEstimate estimate_run(const RunConfig& c) {
   }
   e.memory_bytes = kBytesPerGrain * e.grains;
   const bool replicated = c.bed.replicate_x * c.bed.replicate_y > 1;
-  const int phases = (c.bed.packing_fraction > 0.0 ? 2 : 1) + (replicated ? 1 : 0);
+  const int phases = (c.bed.packing_fraction > 0.0 ? 2 : 1) + (replicated ? 1 : 0) + c.bed.taps;
   e.bed_steps = phases * c.bed.max_settle_time / c.run.timestep;
   const double dt = c.run.timestep;
   if (c.bodies.empty()) {

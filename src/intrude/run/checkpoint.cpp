@@ -104,11 +104,11 @@ void write_bed_checkpoint(std::ostream& out, const std::string& fingerprint, con
 }
 
 bool read_bed_checkpoint(std::istream& in, const std::string& fingerprint, World& world,
-                         BedResume& resume) {
+                         BedResume& resume, int last_phase) {
   if (!header_matches(in, kBedCheckpointMagic, fingerprint)) return false;
   BedResume r;
   get(in, r);
-  if (r.phase < 0 || r.phase > 2 || !finite(r.phase_start_time) || !finite(r.fall_time) ||
+  if (r.phase < 0 || r.phase > last_phase || !finite(r.phase_start_time) || !finite(r.fall_time) ||
       !finite(r.wall_time_before) || !finite(r.patch_time))
     corrupt("where the preparation stood");
   world.load(in);

@@ -44,8 +44,9 @@ void write_bed_checkpoint(std::ostream& out, const std::string& fingerprint, con
                           const BedResume& resume);
 // Reads a bed checkpoint into `world` (a fresh container) and `resume`. False, with nothing
 // read into them, when the file is not a bed checkpoint or belongs to another fingerprint.
+// A phase past `last_phase` is corrupt (2 + bed.taps bounds every preparation of a config).
 bool read_bed_checkpoint(std::istream& in, const std::string& fingerprint, World& world,
-                         BedResume& resume);
+                         BedResume& resume, int last_phase = 2);
 
 // The settled bed an intrusion started from, as its checkpoint records it.
 struct CheckpointedBed {

@@ -476,6 +476,7 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
     const char* name;
     double min_time;
     double friction_particles, friction_walls;
+    double kick = 0.0;  // m/s upwards given to every grain as the phase begins (a tap)
   };
   std::vector<Phase> phases;
   if (replicated) {
@@ -492,6 +493,11 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
     phases.push_back({"settle", 0.0, cfg.particles.friction, cfg.walls.friction});
   } else {
     phases.push_back({"pour", 1.5 * state.fall_time, cfg.particles.friction, cfg.walls.friction});
+    // Taps: the bed is thrown up at tap_velocity and lands after about 2 v / g; it settles
+    // again before the next tap.
+    const double v = cfg.bed.tap_velocity;
+    for (int k = 0; k < cfg.bed.taps; ++k)
+      phases.push_back({"tap", 2.0 * v / kGravity, cfg.particles.friction, cfg.walls.friction, v});
   }
   double ratio = 0.0;
   for (; state.phase < static_cast<int>(phases.size()); ++state.phase) {
@@ -500,7 +506,12 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
                                     ph.friction_particles);
     world.materials.set_interaction(kParticleMaterial, kWallMaterial, cfg.walls.restitution,
                                     ph.friction_walls);
-    if (!resume || state.phase != resume->phase) state.phase_start_time = world.time();
+    if (!resume || state.phase != resume->phase) {
+      state.phase_start_time = world.time();
+      // A tap begins: every grain at once (not again when resuming inside the phase).
+      if (ph.kick != 0.0)
+        for (Vec3& v : world.particles.velocity) v.z += ph.kick;
+    }
     settle(world, cfg, ph.min_time, state.phase_start_time, ph.name, progress, t_start, ratio, [&] {
       if (!checkpoint) return;
       BedResume now = state;

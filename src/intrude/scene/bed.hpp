@@ -1,7 +1,8 @@
 // Bed preparation as in Pravin et al. 2021 Sec. II.A: grains inserted at random without overlap
 // in a loose column inside the container, falling and settling under gravity until the kinetic
 // energy is near zero; optionally densified to a target packing fraction by settling with
-// reduced friction first and then restoring it.
+// reduced friction first and then restoring it, or tapped after the pour (bed.taps: every grain
+// thrown up at once, then the bed lands and settles, as many times).
 #pragma once
 
 #include <cstdint>
@@ -88,8 +89,8 @@ World replicate_patch(const World& patch, const RunConfig& cfg, bool periodic = 
 // calibrated range [0.05, 0.5].
 double densify_friction_for(double target_packing_fraction);
 
-// Where a bed preparation stands, for checkpoints: the phase (densify/settle or pour), when it
-// began, the free-fall time, and the wall time spent before this process.
+// Where a bed preparation stands, for checkpoints: the phase (densify/settle, or pour and
+// taps), when it began, the free-fall time, and the wall time spent before this process.
 struct BedResume {
   int phase = 0;
   double phase_start_time = 0.0;  // s, simulated

@@ -87,7 +87,12 @@ struct BedSpec {
   double settle_check_interval = 2e-3;  // s of simulated time between checks
   double max_settle_time = 5.0;         // s; beyond it preparation fails
   double densify_friction = 0.10;       // friction while densifying; unset: from the target
-  double wall_margin_over_d = 3.0;      // packing fraction measured this far from walls/surface
+  // Tapping after a plain pour: `taps` times, every grain is given the same upward velocity
+  // tap_velocity at once (the container jerked down by that speed), and the bed flies, lands and
+  // settles again with the real friction before the next tap. 0: no taps.
+  int taps = 0;
+  double tap_velocity = 0.3;        // m/s
+  double wall_margin_over_d = 3.0;  // packing fraction measured this far from walls/surface
   bool cache = true;
   std::string cache_dir;  // "" = $XDG_CACHE_HOME/intrude/beds or ~/.cache/...
   bool operator==(const BedSpec&) const = default;

@@ -1,0 +1,62 @@
+// Tapping after a plain pour (bed.taps): a tapped bed is denser than the same pour untapped,
+// and a preparation resumed from a checkpoint taken inside a tap ends in the state of the
+// uninterrupted one, bit for bit (the tap's kick is not given twice). (Integration tests of
+// prepare_bed: a few hundred thousand grain-steps each.)
+#include <gtest/gtest.h>
+
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../support/deposit_box.hpp"
+#include "intrude/io/config.hpp"
+#include "intrude/scene/bed.hpp"
+
+namespace intrude {
+namespace {
+
+// A poured box of 6 mm grains, 16 d square, filled to 10 d; the column is compacted first so
+// that the grains fall a short way.
+RunConfig tap_box(std::vector<std::string> extra) {
+  extra.insert(extra.begin(), {"bed.method=pour", "bed.compact_packing_fraction=0.55"});
+  return testing::deposit_box(16, 10, extra);
+}
+
+TEST(Tap, TappedBedIsDenserThanThePour) {
+  const RunConfig plain = tap_box({});
+  const RunConfig tapped = tap_box({"bed.taps=4"});
+  World a = make_container(plain), b = make_container(tapped);
+  const BedStats pa = prepare_bed(a, plain, {});
+  const BedStats pb = prepare_bed(b, tapped, {});
+  EXPECT_LT(pb.energy_ratio, tapped.bed.settle_energy_ratio);
+  EXPECT_GT(pb.steps, pa.steps);
+  EXPECT_GT(pb.packing_fraction, pa.packing_fraction + 0.005)
+      << "pour " << pa.packing_fraction << ", tapped " << pb.packing_fraction;
+  EXPECT_LT(pb.surface_height, pa.surface_height);
+}
+
+TEST(Tap, ResumedInsideATapEndsAsTheUninterruptedPreparation) {
+  const RunConfig cfg = tap_box({"bed.taps=2"});
+  World a = make_container(cfg);
+  std::string saved;
+  BedResume at;
+  prepare_bed(a, cfg, {}, [&](const World& w, const BedResume& r) {
+    // The second check of the second tap: the grains are in the air or landing.
+    if (saved.empty() && r.phase == 2 && w.time() > r.phase_start_time + 1.5 * 0.002) {
+      std::ostringstream out;
+      w.save(out);
+      saved = out.str();
+      at = r;
+    }
+  });
+  ASSERT_FALSE(saved.empty());
+  World b = make_container(cfg);
+  std::istringstream in(saved);
+  b.load(in);
+  prepare_bed(b, cfg, {}, {}, &at);
+  EXPECT_EQ(b.steps_done(), a.steps_done());
+  EXPECT_EQ(b.state_checksum(), a.state_checksum());
+}
+
+}  // namespace
+}  // namespace intrude
