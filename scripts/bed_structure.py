@@ -2,6 +2,8 @@
 """Packing fraction (three measures) and coordination number of the settled bed of a run.
 
 Usage: bed_structure.py RUN_DIR [RUN_DIR ...] [--csv OUT.csv]
+       bed_structure.py RUN_DIR --stats CACHE_DIR/KEY.json   (a case still running: the bed's
+                                 entry in the bed cache instead of summary.json)
 
 Reads RUN_DIR/bed.csv (every grain of the bed the rods went into, exact positions) and
 RUN_DIR/summary.json (the resolved config and intrude's bed measurement) and prints one JSON
@@ -33,9 +35,13 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 
-def measure(run_dir):
+def measure(run_dir, stats=None):
     run_dir = Path(run_dir)
-    summary = json.loads((run_dir / "summary.json").read_text())
+    if stats:
+        entry = json.loads(Path(stats).read_text())
+        summary = {"config": entry["key"], "bed": entry["bed"]}
+    else:
+        summary = json.loads((run_dir / "summary.json").read_text())
     cfg = summary["config"]
     lx, ly = cfg["container"]["size"]
     bed = np.genfromtxt(run_dir / "bed.csv", delimiter=",", names=True)
@@ -83,14 +89,18 @@ def measure(run_dir):
 
 
 def main(argv):
-    out_csv = None
+    out_csv = stats = None
+    if "--stats" in argv:
+        k = argv.index("--stats")
+        stats = argv[k + 1]
+        argv = argv[:k] + argv[k + 2:]
     if "--csv" in argv:
         k = argv.index("--csv")
         out_csv = argv[k + 1]
         argv = argv[:k] + argv[k + 2:]
     if not argv:
         sys.exit(__doc__)
-    rows = [measure(a) for a in argv]
+    rows = [measure(a, stats) for a in argv]
     for row in rows:
         print(json.dumps(row))
     if out_csv:
