@@ -265,6 +265,26 @@ TEST(BodyConfig, TooFastTableNamesItsKey) {
   std::filesystem::remove(table);
 }
 
+// A prescribed velocity past the skin rule names the velocity keys, their values and the rule.
+TEST(BodyConfig, TooFastVelocityNamesItsKey) {
+  const RunConfig c = parse_run_config(
+      "[run]\nduration = 0.01\n[[intruders]]\nname = \"box\"\nshape = \"box\"\nsize = [0.01, "
+      "0.01, 0.01]\nvelocity = [0.0, 0.0, -1000.0]\n",
+      "t");
+  World w = make_container(c);
+  w.setup();
+  try {
+    add_bodies(w, c, 0.05);
+    ADD_FAILURE() << "a body at 1000 m/s accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("intruders[0] ('box').velocity = [0, 0, -1000], .angular_velocity = "
+                        "[0, 0, 0]: body 'box': moves up to"),
+              std::string::npos)
+        << what;
+  }
+}
+
 // A free body needs a volume: an open mesh (a square of two triangles) is refused, naming the
 // body and why; a missing mesh file names the file.
 TEST(BodyConfig, FreeOpenMeshAndMissingMeshAreErrors) {

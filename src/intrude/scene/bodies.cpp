@@ -276,8 +276,19 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
     try {
       world.add_body(std::move(b));  // a started world checks the motion against the step
     } catch (const std::invalid_argument& e) {
-      if (spec.motion != BodyMotion::kTable) throw;
-      throw std::invalid_argument(fmt::format("{}.table = '{}': {}", key, spec.table, e.what()));
+      // The key the rule is about: the table, the segments, or the velocities.
+      const auto v3 = [](const std::array<double, 3>& a) {
+        return fmt::format("[{}, {}, {}]", a[0], a[1], a[2]);
+      };
+      if (spec.motion == BodyMotion::kTable)
+        throw std::invalid_argument(fmt::format("{}.table = '{}': {}", key, spec.table, e.what()));
+      if (spec.motion == BodyMotion::kPrescribed && !spec.segments.empty())
+        throw std::invalid_argument(fmt::format("{}.segments: {}", key, e.what()));
+      if (spec.motion == BodyMotion::kPrescribed)
+        throw std::invalid_argument(fmt::format("{}.velocity = {}, .angular_velocity = {}: {}", key,
+                                                v3(spec.velocity), v3(spec.angular_velocity),
+                                                e.what()));
+      throw;
     }
   }
   return placed;
