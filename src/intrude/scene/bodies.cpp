@@ -17,6 +17,10 @@ namespace intrude {
 namespace {
 
 Vec3 vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+// A config triple as the messages quote it: "[x, y, z]".
+std::string bracketed(const std::array<double, 3>& a) {
+  return fmt::format("[{}, {}, {}]", a[0], a[1], a[2]);
+}
 
 // Lowest point below the free surface (positive down).
 double depth_of(const Body& b, double surface_height) { return surface_height - lowest_point(b); }
@@ -211,10 +215,9 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
     const std::string key = fmt::format("config error: intruders[{}] ('{}')", i, spec.name);
     if (!(spec.position[0] > 0.0 && spec.position[0] < cfg.container.size_x &&
           spec.position[1] > 0.0 && spec.position[1] < cfg.container.size_y))
-      throw std::invalid_argument(fmt::format(
-          "{}.position = [{}, {}, {}]: x and y must lie inside the container (0, {}) x (0, {}) m",
-          key, spec.position[0], spec.position[1], spec.position[2], cfg.container.size_x,
-          cfg.container.size_y));
+      throw std::invalid_argument(
+          fmt::format("{}.position = {}: x and y must lie inside the container (0, {}) x (0, {}) m",
+                      key, bracketed(spec.position), cfg.container.size_x, cfg.container.size_y));
     Material m;
     m.name = spec.name;
     m.youngs_modulus = spec.material.youngs_modulus;
@@ -252,11 +255,11 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
       const double gap = b.surface_at(p.position[g]).distance - p.radius[g];
       if (gap < 0.0)
         throw std::invalid_argument(fmt::format(
-            "{}.position = [{}, {}, {}]: the body starts inside the bed (grain {} at ({:.4g}, "
+            "{}.position = {}: the body starts inside the bed (grain {} at ({:.4g}, "
             "{:.4g}, {:.4g}) m overlaps it by {:.3g} m); raise position[2] (the height of its "
             "lowest point above the free surface at {:.4g} m)",
-            key, spec.position[0], spec.position[1], spec.position[2], p.id[g], p.position[g].x,
-            p.position[g].y, p.position[g].z, -gap, surface_height));
+            key, bracketed(spec.position), p.id[g], p.position[g].x, p.position[g].y,
+            p.position[g].z, -gap, surface_height));
     }
     // Nor inside another body (they may touch).
     if (!start)
@@ -265,11 +268,10 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
         const auto& pj = cfg.bodies[j].position;
         if (const std::optional<Vec3> x = point_inside_both(b, other))
           throw std::invalid_argument(fmt::format(
-              "{}.position = [{}, {}, {}]: the body starts inside intruders[{}] ('{}', position = "
-              "[{}, {}, {}]): the point ({:.4g}, {:.4g}, {:.4g}) m lies inside both; bodies do "
+              "{}.position = {}: the body starts inside intruders[{}] ('{}', position = "
+              "{}): the point ({:.4g}, {:.4g}, {:.4g}) m lies inside both; bodies do "
               "not touch each other, so they must start apart (touching is allowed)",
-              key, spec.position[0], spec.position[1], spec.position[2], j, other.name, pj[0],
-              pj[1], pj[2], x->x, x->y, x->z));
+              key, bracketed(spec.position), j, other.name, bracketed(pj), x->x, x->y, x->z));
       }
     placed.body.push_back(world.bodies.size());
     placed.start_reference.push_back(b.reference);
@@ -277,17 +279,14 @@ PlacedBodies add_bodies(World& world, const RunConfig& cfg, double surface_heigh
       world.add_body(std::move(b));  // a started world checks the motion against the step
     } catch (const std::invalid_argument& e) {
       // The key the rule is about: the table, the segments, or the velocities.
-      const auto v3 = [](const std::array<double, 3>& a) {
-        return fmt::format("[{}, {}, {}]", a[0], a[1], a[2]);
-      };
       if (spec.motion == BodyMotion::kTable)
         throw std::invalid_argument(fmt::format("{}.table = '{}': {}", key, spec.table, e.what()));
       if (spec.motion == BodyMotion::kPrescribed && !spec.segments.empty())
         throw std::invalid_argument(fmt::format("{}.segments: {}", key, e.what()));
       if (spec.motion == BodyMotion::kPrescribed)
         throw std::invalid_argument(fmt::format("{}.velocity = {}, .angular_velocity = {}: {}", key,
-                                                v3(spec.velocity), v3(spec.angular_velocity),
-                                                e.what()));
+                                                bracketed(spec.velocity),
+                                                bracketed(spec.angular_velocity), e.what()));
       throw;
     }
   }
