@@ -106,7 +106,7 @@ BedStats prepare_resumable(const RunConfig& cfg, World& world, const fs::path& p
   const std::string fp = run_fingerprint(cfg);
   BedResume resume;
   const bool resumed = try_resume(partial, cfg, world, [&](std::istream& in, std::size_t& n) {
-    const bool ok = read_bed_checkpoint(in, fp, world, resume, 2 + cfg.bed.taps);
+    const bool ok = read_bed_checkpoint(in, fp, world, resume, bed_phase_count(cfg) - 1);
     n = world.particles.size();
     return ok;
   });

@@ -23,6 +23,8 @@ namespace fs = std::filesystem;
 using testing::poured;
 using testing::tiny_config;
 
+// A resume as a densifying preparation (2 phases) would write it, in its second phase; the reads
+// below allow phases up to 2.
 BedResume some_bed_resume() {
   BedResume r;
   r.phase = 1;
@@ -101,7 +103,7 @@ TEST(BedCheckpoint, ReadsBackTheWorldAndWhereThePreparationStood) {
 
   World b = make_container(cfg);
   BedResume r;
-  ASSERT_TRUE(read_bed_checkpoint(buf, fp, b, r));
+  ASSERT_TRUE(read_bed_checkpoint(buf, fp, b, r, 2));
   EXPECT_EQ(a.state_checksum(), b.state_checksum());
   EXPECT_EQ(r.phase, 1);
   EXPECT_EQ(r.phase_start_time, 0.25);
@@ -122,7 +124,7 @@ TEST(BedCheckpoint, AnotherConfigOrKindIsNotResumed) {
   World b = make_container(cfg);
   BedResume r;
   std::stringstream other(bytes);
-  EXPECT_FALSE(read_bed_checkpoint(other, run_fingerprint(tiny_config({"bed.seed=2"})), b, r));
+  EXPECT_FALSE(read_bed_checkpoint(other, run_fingerprint(tiny_config({"bed.seed=2"})), b, r, 2));
   EXPECT_EQ(b.particles.size(), 0u);
   std::stringstream intrusion(bytes);
   IntrusionResume ir;
@@ -145,7 +147,7 @@ TEST(BedCheckpoint, EveryTruncationIsAnError) {
     std::stringstream cut(bytes.substr(0, n));
     World b = make_container(cfg);
     BedResume r;
-    EXPECT_THROW(read_bed_checkpoint(cut, fp, b, r), std::runtime_error)
+    EXPECT_THROW(read_bed_checkpoint(cut, fp, b, r, 2), std::runtime_error)
         << n << " of " << bytes.size();
   }
 }

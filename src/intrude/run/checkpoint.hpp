@@ -44,9 +44,9 @@ void write_bed_checkpoint(std::ostream& out, const std::string& fingerprint, con
                           const BedResume& resume);
 // Reads a bed checkpoint into `world` (a fresh container) and `resume`. False, with nothing
 // read into them, when the file is not a bed checkpoint or belongs to another fingerprint.
-// A phase past `last_phase` is corrupt (2 + bed.taps bounds every preparation of a config).
+// A phase past `last_phase` (bed_phase_count(cfg) - 1, scene/bed.hpp) is corrupt.
 bool read_bed_checkpoint(std::istream& in, const std::string& fingerprint, World& world,
-                         BedResume& resume, int last_phase = 2);
+                         BedResume& resume, int last_phase);
 
 // The settled bed an intrusion started from, as its checkpoint records it.
 struct CheckpointedBed {

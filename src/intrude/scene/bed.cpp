@@ -431,6 +431,13 @@ void settle(World& world, const RunConfig& cfg, double min_time, double t0, cons
 
 }  // namespace
 
+int bed_phase_count(const RunConfig& cfg) {
+  if (cfg.bed.replicate_x * cfg.bed.replicate_y > 1) return 1;
+  if (cfg.bed.packing_fraction > 0.0) return 2;
+  if (cfg.bed.method == BedMethod::kDeposit) return 1;
+  return 1 + cfg.bed.taps;
+}
+
 BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progress,
                      const BedCheckpointFn& checkpoint, const BedResume* resume) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -500,6 +507,8 @@ BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progr
     for (int k = 0; k < cfg.bed.taps; ++k)
       phases.push_back({"tap", 2.0 * v / kGravity, cfg.particles.friction, cfg.walls.friction, v});
   }
+  if (static_cast<int>(phases.size()) != bed_phase_count(cfg))
+    throw std::logic_error("prepare_bed: its phases differ from bed_phase_count");
   double ratio = 0.0;
   for (; state.phase < static_cast<int>(phases.size()); ++state.phase) {
     const Phase& ph = phases[static_cast<std::size_t>(state.phase)];

@@ -104,6 +104,11 @@ struct BedResume {
 // Called after every settling check (the caller decides how often to write a checkpoint).
 using BedCheckpointFn = std::function<void(const World&, const BedResume&)>;
 
+// The number of phases prepare_bed runs for `cfg` (BedResume::phase counts them from 0):
+// settle after replication; densify and settle; settle after deposition; or pour and one per
+// tap.
+int bed_phase_count(const RunConfig& cfg);
+
 // Inserts, pours and settles; returns what was measured. With `resume`, `world` holds the state
 // loaded from a checkpoint and preparation continues from there, bit for bit.
 BedStats prepare_bed(World& world, const RunConfig& cfg, const ProgressFn& progress,
