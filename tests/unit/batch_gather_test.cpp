@@ -1,7 +1,8 @@
-// The eight-lane batch gather (whole records transposed in registers) against the scalar
-// gather it replaces, bit for bit: random records, owners that repeat as in a half list,
-// partners that repeat within a group, and pairs at the very end of the spring array (the
-// masked loads must not read past it; ASan builds take the scalar path).
+// The eight-lane batch gather and the split (whole records transposed in registers), with each
+// vector code this CPU runs (AVX2, AVX-512), against the scalar code they replace, bit for bit:
+// random records, owners that repeat as in a half list, partners that repeat within a group,
+// and pairs at the very end of the spring array (the partial loads must not read past it; ASan
+// builds have the scalar code only, and these tests then skip).
 #include "intrude/contact/batch_gather.hpp"
 
 #include <gtest/gtest.h>
@@ -19,7 +20,19 @@ bool same_bits(double a, double b) {
   return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
 }
 
+// The vector codes this CPU (and build) runs, narrowest first.
+std::vector<GatherIsa> vector_isas() {
+  std::vector<GatherIsa> v;
+  const GatherIsa best = batch_gather_isa();
+  if (best == GatherIsa::kAvx2 || best == GatherIsa::kAvx512) v.push_back(GatherIsa::kAvx2);
+  if (best == GatherIsa::kAvx512) v.push_back(GatherIsa::kAvx512);
+  return v;
+}
+
+const char* isa_name(GatherIsa isa) { return isa == GatherIsa::kAvx512 ? "AVX-512" : "AVX2"; }
+
 TEST(BatchGather, LanesEqualTheScalarGather) {
+  if (vector_isas().empty()) GTEST_SKIP() << "this CPU (or build) has no vector gather";
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const std::size_t n = 37, pairs = 61;
@@ -46,37 +59,39 @@ TEST(BatchGather, LanesEqualTheScalarGather) {
   ASSERT_EQ(pair.size() % 8, 0u);
   ASSERT_EQ(pair.back(), pairs - 1);
 
-  HertzBatch b;
-  for (std::size_t g = 0; g < pair.size(); g += 8) {
-    const std::size_t s = 3 + g % 40;  // lanes not aligned to the vector width
-    batch_gather8(b, s, pair.data() + g, owner.data(), partner.data(), shape.data(), motion.data(),
-                  spring.data());
-    for (std::size_t q = 0; q < 8; ++q) {
-      const std::uint32_t k = pair[g + q], i = owner[k], j = partner[k];
-      const std::size_t l = s + q;
-      SCOPED_TRACE(testing::Message() << "pair " << k << " lane " << l);
-      EXPECT_EQ(b.pair[l], k);
-      EXPECT_EQ(b.owner[l], i);
-      EXPECT_EQ(b.partner[l], j);
-      EXPECT_TRUE(same_bits(b.dx[l], shape[i].x - shape[j].x));
-      EXPECT_TRUE(same_bits(b.dy[l], shape[i].y - shape[j].y));
-      EXPECT_TRUE(same_bits(b.dz[l], shape[i].z - shape[j].z));
-      EXPECT_TRUE(same_bits(b.ri[l], shape[i].r));
-      EXPECT_TRUE(same_bits(b.rj[l], shape[j].r));
-      EXPECT_TRUE(same_bits(b.mi[l], motion[i].mass));
-      EXPECT_TRUE(same_bits(b.mj[l], motion[j].mass));
-      EXPECT_TRUE(same_bits(b.rvx[l], motion[i].velocity.x - motion[j].velocity.x));
-      EXPECT_TRUE(same_bits(b.rvy[l], motion[i].velocity.y - motion[j].velocity.y));
-      EXPECT_TRUE(same_bits(b.rvz[l], motion[i].velocity.z - motion[j].velocity.z));
-      EXPECT_TRUE(same_bits(b.wix[l], motion[i].angular_velocity.x));
-      EXPECT_TRUE(same_bits(b.wiy[l], motion[i].angular_velocity.y));
-      EXPECT_TRUE(same_bits(b.wiz[l], motion[i].angular_velocity.z));
-      EXPECT_TRUE(same_bits(b.wjx[l], motion[j].angular_velocity.x));
-      EXPECT_TRUE(same_bits(b.wjy[l], motion[j].angular_velocity.y));
-      EXPECT_TRUE(same_bits(b.wjz[l], motion[j].angular_velocity.z));
-      EXPECT_TRUE(same_bits(b.sx[l], spring[k].x));
-      EXPECT_TRUE(same_bits(b.sy[l], spring[k].y));
-      EXPECT_TRUE(same_bits(b.sz[l], spring[k].z));
+  for (GatherIsa isa : vector_isas()) {
+    HertzBatch b;
+    for (std::size_t g = 0; g < pair.size(); g += 8) {
+      const std::size_t s = 3 + g % 40;  // lanes not aligned to the vector width
+      batch_gather8(b, s, pair.data() + g, owner.data(), partner.data(), shape.data(),
+                    motion.data(), spring.data(), isa);
+      for (std::size_t q = 0; q < 8; ++q) {
+        const std::uint32_t k = pair[g + q], i = owner[k], j = partner[k];
+        const std::size_t l = s + q;
+        SCOPED_TRACE(testing::Message() << isa_name(isa) << " pair " << k << " lane " << l);
+        EXPECT_EQ(b.pair[l], k);
+        EXPECT_EQ(b.owner[l], i);
+        EXPECT_EQ(b.partner[l], j);
+        EXPECT_TRUE(same_bits(b.dx[l], shape[i].x - shape[j].x));
+        EXPECT_TRUE(same_bits(b.dy[l], shape[i].y - shape[j].y));
+        EXPECT_TRUE(same_bits(b.dz[l], shape[i].z - shape[j].z));
+        EXPECT_TRUE(same_bits(b.ri[l], shape[i].r));
+        EXPECT_TRUE(same_bits(b.rj[l], shape[j].r));
+        EXPECT_TRUE(same_bits(b.mi[l], motion[i].mass));
+        EXPECT_TRUE(same_bits(b.mj[l], motion[j].mass));
+        EXPECT_TRUE(same_bits(b.rvx[l], motion[i].velocity.x - motion[j].velocity.x));
+        EXPECT_TRUE(same_bits(b.rvy[l], motion[i].velocity.y - motion[j].velocity.y));
+        EXPECT_TRUE(same_bits(b.rvz[l], motion[i].velocity.z - motion[j].velocity.z));
+        EXPECT_TRUE(same_bits(b.wix[l], motion[i].angular_velocity.x));
+        EXPECT_TRUE(same_bits(b.wiy[l], motion[i].angular_velocity.y));
+        EXPECT_TRUE(same_bits(b.wiz[l], motion[i].angular_velocity.z));
+        EXPECT_TRUE(same_bits(b.wjx[l], motion[j].angular_velocity.x));
+        EXPECT_TRUE(same_bits(b.wjy[l], motion[j].angular_velocity.y));
+        EXPECT_TRUE(same_bits(b.wjz[l], motion[j].angular_velocity.z));
+        EXPECT_TRUE(same_bits(b.sx[l], spring[k].x));
+        EXPECT_TRUE(same_bits(b.sy[l], spring[k].y));
+        EXPECT_TRUE(same_bits(b.sz[l], spring[k].z));
+      }
     }
   }
 }
@@ -104,50 +119,52 @@ TEST(BatchGather, SplitEqualsThePairByPairSplit) {
     const std::uint32_t i = owner[k], j = partner[k];
     shape[j] = {shape[i].x + shape[i].r + shape[j].r, shape[i].y, shape[i].z, shape[j].r};
   }
-  std::vector<std::uint32_t> t_vec(pairs + 16), a_vec(pairs + 16), t_ref(pairs + 16),
-      a_ref(pairs + 16), s_vec(pairs + 16), s_ref(pairs + 16);
   // The flags of the last split: random, so that about a quarter of the pairs separate now.
   std::vector<std::uint8_t> was(pairs);
   for (auto& f : was) f = u(rng) < 0.5;
-  std::vector<std::uint8_t> f_vec = was, f_ref = was;
-  std::uint32_t nt_vec = 0, na_vec = 0, nt_ref = 0, na_ref = 0, ns_vec = 0, ns_ref = 0;
-  for (std::uint32_t kb = 0; kb < pairs; kb += 64) {
-    const std::uint32_t ke = std::min<std::uint32_t>(kb + 64, pairs);
-    std::uint32_t ns = 0;  // per chunk, as World uses it
-    split_candidates(true, kb, ke, 64, pairs - 1, owner.data(), partner.data(), shape.data(),
-                     motion.data(), spring.data(), f_vec.data(), t_vec.data(), nt_vec, a_vec.data(),
-                     na_vec, s_vec.data() + ns_vec, ns);
-    ns_vec += ns;
-    ns = 0;
-    split_candidates(false, kb, ke, 64, pairs - 1, owner.data(), partner.data(), shape.data(),
-                     motion.data(), spring.data(), f_ref.data(), t_ref.data(), nt_ref, a_ref.data(),
-                     na_ref, s_ref.data() + ns_ref, ns);
-    ns_ref += ns;
+  struct Split {
+    std::vector<std::uint32_t> touching, apart, separated;
+    std::vector<std::uint8_t> flags;
+  };
+  const auto split = [&](GatherIsa isa) {
+    Split r{std::vector<std::uint32_t>(pairs + 16), std::vector<std::uint32_t>(pairs + 16),
+            std::vector<std::uint32_t>(pairs + 16), was};
+    std::uint32_t nt = 0, na = 0, ns_all = 0;
+    for (std::uint32_t kb = 0; kb < pairs; kb += 64) {
+      const std::uint32_t ke = std::min<std::uint32_t>(kb + 64, pairs);
+      std::uint32_t ns = 0;  // per chunk, as World uses it
+      split_candidates(isa, kb, ke, 64, pairs - 1, owner.data(), partner.data(), shape.data(),
+                       motion.data(), spring.data(), r.flags.data(), r.touching.data(), nt,
+                       r.apart.data(), na, r.separated.data() + ns_all, ns);
+      ns_all += ns;
+    }
+    r.touching.resize(nt), r.apart.resize(na), r.separated.resize(ns_all);
+    return r;
+  };
+  const Split ref = split(GatherIsa::kScalar);
+  ASSERT_EQ(ref.touching.size() + ref.apart.size(), pairs);
+  EXPECT_GT(ref.touching.size(), pairs / 10);
+  EXPECT_GT(ref.apart.size(), pairs / 10);
+  EXPECT_GT(ref.separated.size(), pairs / 10);
+  for (GatherIsa isa : vector_isas()) {
+    SCOPED_TRACE(isa_name(isa));
+    const Split v = split(isa);
+    EXPECT_EQ(v.touching, ref.touching);
+    EXPECT_EQ(v.apart, ref.apart);
+    EXPECT_EQ(v.separated, ref.separated);
+    EXPECT_EQ(v.flags, ref.flags);
   }
-  ASSERT_EQ(nt_vec + na_vec, pairs);
-  EXPECT_GT(nt_ref, pairs / 10);
-  EXPECT_GT(na_ref, pairs / 10);
-  EXPECT_GT(ns_ref, pairs / 10);
-  ASSERT_EQ(nt_vec, nt_ref);
-  ASSERT_EQ(na_vec, na_ref);
-  ASSERT_EQ(ns_vec, ns_ref);
-  t_vec.resize(nt_vec), t_ref.resize(nt_ref), a_vec.resize(na_vec), a_ref.resize(na_ref);
-  s_vec.resize(ns_vec), s_ref.resize(ns_ref);
-  EXPECT_EQ(t_vec, t_ref);
-  EXPECT_EQ(a_vec, a_ref);
-  EXPECT_EQ(s_vec, s_ref);
-  EXPECT_EQ(f_vec, f_ref);
   // After the split the flags say whether each pair touches; separated are the pairs that
   // touched at the last split and are apart at this one.
   std::vector<std::uint8_t> flags(pairs, 0);
-  for (std::uint32_t k : t_ref) flags[k] = 1;
-  EXPECT_EQ(f_ref, flags);
+  for (std::uint32_t k : ref.touching) flags[k] = 1;
+  EXPECT_EQ(ref.flags, flags);
   std::vector<std::uint32_t> gone;
-  for (std::uint32_t k : a_ref)
+  for (std::uint32_t k : ref.apart)
     if (was[k]) gone.push_back(k);
-  EXPECT_EQ(s_ref, gone);
+  EXPECT_EQ(ref.separated, gone);
   // The reference split is the definition: touching iff norm2(x_i - x_j) < (r_i + r_j)^2.
-  for (std::uint32_t k : t_ref) {
+  for (std::uint32_t k : ref.touching) {
     const GrainShape &a = shape[owner[k]], &b = shape[partner[k]];
     const double rs = a.r + b.r;
     EXPECT_LT(norm2(Vec3{a.x - b.x, a.y - b.y, a.z - b.z}), rs * rs);

@@ -100,10 +100,11 @@ TEST(World, SameResultWhenTheTeamSizeChangesBetweenSteps) {
   EXPECT_EQ(fixed.state_checksum(), changing.state_checksum());
 }
 
-// The contact batches filled eight pairs at a time from whole records (AVX-512) or pair by
-// pair: the same state bit for bit, over a pour with rebuilds, re-sorts and several blocks.
+// The contact batches filled eight pairs at a time from whole records (AVX2 or AVX-512, the
+// widest this CPU has) or pair by pair: the same state bit for bit, over a pour with rebuilds,
+// re-sorts and several blocks.
 TEST(World, VectorGatherGivesTheSameState) {
-  if (!batch_gather8_available()) GTEST_SKIP() << "this CPU (or build) has no AVX-512 gather";
+  if (!batch_gather8_available()) GTEST_SKIP() << "this CPU (or build) has no vector gather";
   const RunConfig cfg = medium_config();
   World vector = make_container(cfg), scalar = make_container(cfg);
   insert_particles(vector, cfg, particle_count_for(cfg));

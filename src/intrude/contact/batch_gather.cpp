@@ -1,7 +1,7 @@
 // Eight lanes of a HertzBatch from whole records: each record is loaded as one vector and the
-// eight records are transposed in registers (AVX-512), so that each lane array gets one vector
-// store instead of eight scalar ones. Measured against the scalar gather in World's contact
-// loop (docs/performance.md, session 8).
+// records are transposed in registers (eight at a time with AVX-512, four with AVX2), so that
+// each lane array gets one vector store instead of eight scalar ones. Measured against the
+// scalar gather in World's contact loop (docs/performance.md, "The contact pass").
 #include "intrude/contact/batch_gather.hpp"
 
 #include <algorithm>
@@ -12,7 +12,7 @@
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
     !defined(__SANITIZE_ADDRESS__)
-#define INTRUDE_GATHER_AVX512 1
+#define INTRUDE_GATHER_SIMD 1
 // GCC 12's AVX-512 headers initialise their undefined vectors from themselves.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
@@ -78,7 +78,7 @@ inline unsigned bytes_to_mask(std::uint64_t x) {
   return static_cast<unsigned>((x * 0x0102040810204080ULL) >> 56);
 }
 
-#ifdef INTRUDE_GATHER_AVX512
+#ifdef INTRUDE_GATHER_SIMD
 #define INTRUDE_AVX512 __attribute__((target("avx512f,avx512vl")))
 
 // Rows r[0..8) of eight doubles become columns c[0..8) (c[m][q] = r[q][m]): 24 shuffles.
@@ -229,50 +229,221 @@ INTRUDE_AVX512 void split_avx512(std::uint32_t kb, std::uint32_t ke, std::uint32
     split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touched, touching, nt, apart,
               na, separated, ns);
 }
+
+#define INTRUDE_AVX2 __attribute__((target("avx2")))
+
+// Rows r[0..4) of four doubles become columns c[0..4) (c[m][q] = r[q][m]): 8 shuffles.
+INTRUDE_AVX2 inline void transpose4(const __m256d r[4], __m256d c[4]) {
+  const __m256d t0 = _mm256_unpacklo_pd(r[0], r[1]);  // r0_0 r1_0 r0_2 r1_2
+  const __m256d t1 = _mm256_unpackhi_pd(r[0], r[1]);  // r0_1 r1_1 r0_3 r1_3
+  const __m256d t2 = _mm256_unpacklo_pd(r[2], r[3]);
+  const __m256d t3 = _mm256_unpackhi_pd(r[2], r[3]);
+  c[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+  c[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+  c[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+  c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+// Columns x, y, z, r of the four grains idx[0..4).
+INTRUDE_AVX2 inline void shape_columns4(const GrainShape* shape, const std::uint32_t* idx,
+                                        __m256d c[4]) {
+  __m256d rows[4];
+  for (int q = 0; q < 4; ++q) rows[q] = _mm256_load_pd(&shape[idx[q]].x);
+  transpose4(rows, c);
+}
+
+// [spring a | z, 0] as one_spring above, without AVX-512.
+INTRUDE_AVX2 inline __m256d one_spring_avx2(const Vec3* spring, std::uint32_t a) {
+  return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(&spring[a].x)),
+                              _mm_load_sd(&spring[a].z), 1);
+}
+
+INTRUDE_AVX2 void gather8_avx2(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
+                               const std::uint32_t* owner, const std::uint32_t* partner,
+                               const GrainShape* shape, const GrainMotion* motion,
+                               const Vec3* spring) {
+  std::uint32_t i[8], j[8];
+  for (int q = 0; q < 8; ++q) {
+    i[q] = owner[pair[q]];
+    j[q] = partner[pair[q]];
+  }
+  for (int h = 0; h < 8; h += 4) {
+    const std::size_t l = s + static_cast<std::size_t>(h);
+    __m256d ci[4], cj[4], rows[4];
+    shape_columns4(shape, i + h, ci);
+    shape_columns4(shape, j + h, cj);
+    _mm256_storeu_pd(b.dx + l, _mm256_sub_pd(ci[0], cj[0]));
+    _mm256_storeu_pd(b.dy + l, _mm256_sub_pd(ci[1], cj[1]));
+    _mm256_storeu_pd(b.dz + l, _mm256_sub_pd(ci[2], cj[2]));
+    _mm256_storeu_pd(b.ri + l, ci[3]);
+    _mm256_storeu_pd(b.rj + l, cj[3]);
+    // Motion records as two rows each: [v, w.x] and [w.y, w.z, m, material] (the material
+    // column is not used).
+    for (int q = 0; q < 4; ++q) rows[q] = _mm256_load_pd(&motion[i[h + q]].velocity.x);
+    transpose4(rows, ci);
+    for (int q = 0; q < 4; ++q) rows[q] = _mm256_load_pd(&motion[j[h + q]].velocity.x);
+    transpose4(rows, cj);
+    _mm256_storeu_pd(b.rvx + l, _mm256_sub_pd(ci[0], cj[0]));
+    _mm256_storeu_pd(b.rvy + l, _mm256_sub_pd(ci[1], cj[1]));
+    _mm256_storeu_pd(b.rvz + l, _mm256_sub_pd(ci[2], cj[2]));
+    _mm256_storeu_pd(b.wix + l, ci[3]);
+    _mm256_storeu_pd(b.wjx + l, cj[3]);
+    for (int q = 0; q < 4; ++q) rows[q] = _mm256_load_pd(&motion[i[h + q]].angular_velocity.y);
+    transpose4(rows, ci);
+    for (int q = 0; q < 4; ++q) rows[q] = _mm256_load_pd(&motion[j[h + q]].angular_velocity.y);
+    transpose4(rows, cj);
+    _mm256_storeu_pd(b.wiy + l, ci[0]);
+    _mm256_storeu_pd(b.wiz + l, ci[1]);
+    _mm256_storeu_pd(b.mi + l, ci[2]);
+    _mm256_storeu_pd(b.wjy + l, cj[0]);
+    _mm256_storeu_pd(b.wjz + l, cj[1]);
+    _mm256_storeu_pd(b.mj + l, cj[2]);
+    for (int q = 0; q < 4; ++q) rows[q] = one_spring_avx2(spring, pair[h + q]);
+    transpose4(rows, ci);
+    _mm256_storeu_pd(b.sx + l, ci[0]);
+    _mm256_storeu_pd(b.sy + l, ci[1]);
+    _mm256_storeu_pd(b.sz + l, ci[2]);
+  }
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair + s),
+                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pair)));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.owner + s),
+                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(i)));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.partner + s),
+                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(j)));
+}
+
+// kCompress[m] lists the positions of the set bits of m in ascending order (the rest zero):
+// AVX2 has no compress store, so the touching and apart indices of eight pairs are k plus
+// the entries of kCompress[mask] and kCompress[~mask].
+alignas(32) constexpr auto kCompress = [] {
+  std::array<std::array<std::uint32_t, 8>, 256> t{};
+  for (unsigned m = 0; m < 256; ++m) {
+    unsigned c = 0;
+    for (unsigned q = 0; q < 8; ++q)
+      if ((m >> q) & 1u) t[m][c++] = q;
+  }
+  return t;
+}();
+
+INTRUDE_AVX2 void split_avx2(std::uint32_t kb, std::uint32_t ke, std::uint32_t ahead,
+                             std::uint32_t k_last, const std::uint32_t* owner,
+                             const std::uint32_t* partner, const GrainShape* shape,
+                             const GrainMotion* motion, const Vec3* spring, std::uint8_t* touched,
+                             std::uint32_t* touching, std::uint32_t& nt, std::uint32_t* apart,
+                             std::uint32_t& na, std::uint32_t* separated, std::uint32_t& ns) {
+  std::uint32_t k = kb;
+  for (; k + 8 <= ke; k += 8) {
+    for (std::uint32_t q = 0; q < 8; ++q) {
+      const std::uint32_t j_ahead = partner[std::min(k + q + ahead, k_last)];
+      __builtin_prefetch(&shape[j_ahead]);
+      __builtin_prefetch(&motion[j_ahead]);
+    }
+    const Vec3* s_ahead = &spring[std::min(k + ahead, k_last)];
+    __builtin_prefetch(s_ahead);
+    __builtin_prefetch(reinterpret_cast<const char*>(s_ahead) + 64);
+    __builtin_prefetch(reinterpret_cast<const char*>(s_ahead) + 128);
+    unsigned touch = 0;
+    for (std::uint32_t h = 0; h < 8; h += 4) {
+      __m256d ci[4], cj[4];
+      shape_columns4(shape, owner + k + h, ci);
+      shape_columns4(shape, partner + k + h, cj);
+      const __m256d dx = _mm256_sub_pd(ci[0], cj[0]);
+      const __m256d dy = _mm256_sub_pd(ci[1], cj[1]);
+      const __m256d dz = _mm256_sub_pd(ci[2], cj[2]);
+      const __m256d rsum = _mm256_add_pd(ci[3], cj[3]);
+      // (dx dx + dy dy) + dz dz, as norm2, against rsum rsum; no fused multiply-adds.
+      const __m256d d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                       _mm256_mul_pd(dz, dz));
+      const __m256d lt = _mm256_cmp_pd(d2, _mm256_mul_pd(rsum, rsum), _CMP_LT_OQ);
+      touch |= static_cast<unsigned>(_mm256_movemask_pd(lt)) << h;
+    }
+    const unsigned away = ~touch & 0xFFu;
+    const __m256i kk = _mm256_set1_epi32(static_cast<int>(k));
+    _mm256_storeu_si256(
+        reinterpret_cast<__m256i*>(touching + nt),
+        _mm256_add_epi32(kk,
+                         _mm256_load_si256(reinterpret_cast<const __m256i*>(&kCompress[touch]))));
+    _mm256_storeu_si256(
+        reinterpret_cast<__m256i*>(apart + na),
+        _mm256_add_epi32(kk,
+                         _mm256_load_si256(reinterpret_cast<const __m256i*>(&kCompress[away]))));
+    const auto t = static_cast<std::uint32_t>(__builtin_popcount(touch));
+    nt += t;
+    na += 8 - t;
+    std::uint64_t was;
+    std::memcpy(&was, touched + k, sizeof was);
+    std::memcpy(touched + k, &kMaskBytes[touch], sizeof was);
+    for (unsigned sep = bytes_to_mask(was) & away; sep; sep &= sep - 1)
+      separated[ns++] = k + static_cast<std::uint32_t>(__builtin_ctz(sep));
+  }
+  for (; k < ke; ++k)
+    split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touched, touching, nt, apart,
+              na, separated, ns);
+}
 #endif
 
 }  // namespace
 
-#ifdef INTRUDE_GATHER_AVX512
+#ifdef INTRUDE_GATHER_SIMD
 #pragma GCC diagnostic pop
 #endif
 
-void split_candidates(bool vector, std::uint32_t kb, std::uint32_t ke, std::uint32_t ahead,
+void split_candidates(GatherIsa isa, std::uint32_t kb, std::uint32_t ke, std::uint32_t ahead,
                       std::uint32_t k_last, const std::uint32_t* owner,
                       const std::uint32_t* partner, const GrainShape* shape,
                       const GrainMotion* motion, const Vec3* spring, std::uint8_t* touched,
                       std::uint32_t* touching, std::uint32_t& nt, std::uint32_t* apart,
                       std::uint32_t& na, std::uint32_t* separated, std::uint32_t& ns) {
-#ifdef INTRUDE_GATHER_AVX512
-  if (vector && batch_gather8_available()) {
+#ifdef INTRUDE_GATHER_SIMD
+  if (isa == GatherIsa::kAvx512) {
     split_avx512(kb, ke, ahead, k_last, owner, partner, shape, motion, spring, touched, touching,
                  nt, apart, na, separated, ns);
     return;
   }
+  if (isa == GatherIsa::kAvx2) {
+    split_avx2(kb, ke, ahead, k_last, owner, partner, shape, motion, spring, touched, touching, nt,
+               apart, na, separated, ns);
+    return;
+  }
+#else
+  (void)isa;
 #endif
   for (std::uint32_t k = kb; k < ke; ++k)
     split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touched, touching, nt, apart,
               na, separated, ns);
 }
 
-bool batch_gather8_available() {
-#ifdef INTRUDE_GATHER_AVX512
-  static const bool available =
-      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
-  return available;
+GatherIsa batch_gather_isa() {
+#ifdef INTRUDE_GATHER_SIMD
+  static const GatherIsa isa = [] {
+    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
+      return GatherIsa::kAvx512;
+    if (__builtin_cpu_supports("avx2")) return GatherIsa::kAvx2;
+    return GatherIsa::kScalar;
+  }();
+  return isa;
 #else
-  return false;
+  return GatherIsa::kScalar;
 #endif
 }
 
+bool batch_gather8_available() { return batch_gather_isa() != GatherIsa::kScalar; }
+
 void batch_gather8(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
                    const std::uint32_t* owner, const std::uint32_t* partner,
-                   const GrainShape* shape, const GrainMotion* motion, const Vec3* spring) {
-#ifdef INTRUDE_GATHER_AVX512
-  if (batch_gather8_available()) {
+                   const GrainShape* shape, const GrainMotion* motion, const Vec3* spring,
+                   GatherIsa isa) {
+#ifdef INTRUDE_GATHER_SIMD
+  if (isa == GatherIsa::kAvx512) {
     gather8_avx512(b, s, pair, owner, partner, shape, motion, spring);
     return;
   }
+  if (isa == GatherIsa::kAvx2) {
+    gather8_avx2(b, s, pair, owner, partner, shape, motion, spring);
+    return;
+  }
+#else
+  (void)isa;
 #endif
   gather8_scalar(b, s, pair, owner, partner, shape, motion, spring);
 }

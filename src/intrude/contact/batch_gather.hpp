@@ -1,7 +1,8 @@
 // Filling a HertzBatch from the packed partner records: eight touching pairs at a time, by
-// loading whole records as vectors and transposing them in registers (AVX-512), instead of one
-// scalar load and store per lane value. Only data movement and the subtractions of the scalar
-// gather (d = x_i - x_j, rv = v_i - v_j, lane by lane): the lanes are bit-identical to it.
+// loading whole records as vectors and transposing them in registers (AVX-512, or AVX2 four
+// records at a time), instead of one scalar load and store per lane value. Only data movement
+// and the subtractions of the scalar gather (d = x_i - x_j, rv = v_i - v_j, lane by lane): the
+// lanes are bit-identical to it.
 #pragma once
 
 #include <cstddef>
@@ -45,16 +46,22 @@ inline void batch_gather1(HertzBatch& b, std::size_t s, std::uint32_t k, const s
   b.owner[s] = i, b.pair[s] = k, b.partner[s] = j;
 }
 
-// True when this CPU runs gather8 (AVX-512 F and VL), checked once.
+// The vector code of the gather and the split: none (scalar, also in sanitizer builds), AVX2
+// (four records per transpose) or AVX-512 F/VL (eight).
+enum class GatherIsa { kScalar, kAvx2, kAvx512 };
+// The widest this CPU and build run, checked once.
+GatherIsa batch_gather_isa();
+// True when the widest is a vector one (gather8 is then faster than eight batch_gather1).
 bool batch_gather8_available();
 
 // Lanes [s, s + 8) of `b` from the pairs pair[0..8) (owners owner[pair[q]], partners
 // partner[pair[q]]): geometry, velocities, masses, springs and the bookkeeping indices. The
 // material lanes are left alone (the caller fills them once for a single material). Requires
-// s + 8 <= HertzBatch::kCapacity and batch_gather8_available().
+// s + 8 <= HertzBatch::kCapacity and an `isa` this CPU runs (at most batch_gather_isa()).
 void batch_gather8(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
                    const std::uint32_t* owner, const std::uint32_t* partner,
-                   const GrainShape* shape, const GrainMotion* motion, const Vec3* spring);
+                   const GrainShape* shape, const GrainMotion* motion, const Vec3* spring,
+                   GatherIsa isa = batch_gather_isa());
 
 // Splits the candidate pairs [kb, ke) into touching (|x_i - x_j| < r_i + r_j, tested exactly as
 // norm2(d) < (r_i + r_j)^2) and apart, appending their indices in list order at touching + nt
@@ -62,8 +69,8 @@ void batch_gather8(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
 // updated, and the pairs that touched then and are apart now are appended at separated + ns.
 // The three arrays need 8 entries of room beyond what is appended. The records of the partners
 // `ahead` pairs later (clamped to k_last) and those pairs' springs are prefetched. Eight pairs
-// at a time with AVX-512 when `vector` and batch_gather8_available().
-void split_candidates(bool vector, std::uint32_t kb, std::uint32_t ke, std::uint32_t ahead,
+// at a time with `isa` AVX2 or AVX-512 (at most batch_gather_isa()), one by one with kScalar.
+void split_candidates(GatherIsa isa, std::uint32_t kb, std::uint32_t ke, std::uint32_t ahead,
                       std::uint32_t k_last, const std::uint32_t* owner,
                       const std::uint32_t* partner, const GrainShape* shape,
                       const GrainMotion* motion, const Vec3* spring, std::uint8_t* touched,

@@ -42,7 +42,10 @@ void World::pair_stage(double spring_dt) {
   // One PairParams for every particle pair (a single particle material): the batch lanes hold
   // it already and the gather skips the per-contact lookup.
   const PairParams* uniform = single_material_ && n ? &materials.pair(mat[0], mat[0]) : nullptr;
-  const bool vector_gather = uniform && settings.vector_gather && batch_gather8_available();
+  // The split runs eight pairs at a time whenever the CPU has vector code for it, the gather
+  // only with one material (its lanes of the material parameters are filled once).
+  const GatherIsa isa = settings.vector_gather ? batch_gather_isa() : GatherIsa::kScalar;
+  const bool vector_gather = uniform && isa != GatherIsa::kScalar;
   const auto flush = [&](HertzBatch& b, std::size_t block_end) {
     hertz_history_batch(b, dt);
     // The contacts of one owner are consecutive: its sum is carried in registers (the same
@@ -127,8 +130,8 @@ void World::pair_stage(double spring_dt) {
       for (std::uint32_t kb = k_begin; kb < k_end; kb += kChunk) {
         const std::uint32_t ke = std::min(kb + kChunk, k_end);
         std::uint32_t nt = pending, na = 0, ns = 0;
-        split_candidates(settings.vector_gather, kb, ke, kChunk, k_end - 1, owner, partner, shape,
-                         motion, spring, touched, touching, nt, apart, na, separated, ns);
+        split_candidates(isa, kb, ke, kChunk, k_end - 1, owner, partner, shape, motion, spring,
+                         touched, touching, nt, apart, na, separated, ns);
         // A pair apart now and at the last pass has a zero spring and zero entries already:
         // only pairs that have just separated are cleared (writing zeros over zeros into the
         // scattered reverse entries costs a quarter of the stage; the split finds the pairs
@@ -144,7 +147,8 @@ void World::pair_stage(double spring_dt) {
           std::uint32_t q = 0;
           for (; q + 8 <= nt; q += 8) {
             if (batch.size + 8 > HertzBatch::kCapacity) flush(batch, b1);
-            batch_gather8(batch, batch.size, touching + q, owner, partner, shape, motion, spring);
+            batch_gather8(batch, batch.size, touching + q, owner, partner, shape, motion, spring,
+                          isa);
             batch.size += 8;
           }
           pending = nt - q;

@@ -37,9 +37,10 @@ struct WorldSettings {
   Vec3 gravity{0.0, 0.0, -kGravity};  // m/s^2
   double skin = 0.0;                  // Verlet skin, m (0: 0.25 * smallest diameter, set at setup)
   int sort_every_rebuilds = 20;       // spatial sort of particle slots every N rebuilds (0: never)
-  // Fill the contact batches eight pairs at a time from whole records (contact/batch_gather.hpp)
-  // when the CPU has AVX-512 and all grains share a material. Results are the same either way
-  // (bit for bit); off is for tests and measurements.
+  // Split the candidates and fill the contact batches eight pairs at a time from whole records
+  // (contact/batch_gather.hpp) when the CPU has AVX2 or AVX-512 (the batches only when all
+  // grains share a material). Results are the same either way (bit for bit); off is for tests
+  // and measurements.
   bool vector_gather = true;
   // Periodic box [0, period) along each direction with a component > 0 (0: not periodic),
   // by images of the grains near its faces (neighbor/periodic_images.hpp). A period must be
