@@ -51,6 +51,12 @@ intrude_module(neighbor SOURCES src/intrude/neighbor/cell_grid.cpp src/intrude/n
                DEPS intrude_core)
 intrude_module(contact SOURCES src/intrude/contact/hertz_batch.cpp src/intrude/contact/batch_gather.cpp
                DEPS intrude_core)
+# The SIMD force law: with trapping math GCC 12 vectorises its selects only with AVX-512's masked
+# operations ("control flow in loop": a multiplication it sank into one side of a select could
+# trap); without it the AVX2 and SSE2 clones vectorise too. Trapping math only keeps operations
+# that might raise a floating-point exception from being executed speculatively; it changes no
+# value (HertzBatch.MatchesScalarKernelBitForBit).
+set_source_files_properties(src/intrude/contact/hertz_batch.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 intrude_module(boundary SOURCES src/intrude/boundary/body.cpp src/intrude/boundary/tessellate.cpp
                src/intrude/boundary/motion.cpp src/intrude/boundary/mesh.cpp
                DEPS intrude_core)
