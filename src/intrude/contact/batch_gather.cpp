@@ -78,6 +78,37 @@ inline unsigned bytes_to_mask(std::uint64_t x) {
   return static_cast<unsigned>((x * 0x0102040810204080ULL) >> 56);
 }
 
+// The vector splits' prefetch for pairs [k, k + 8): the partner records `ahead` pairs later
+// (clamped to k_last) and their springs, as split_one does pair by pair.
+[[gnu::always_inline]] inline void prefetch_ahead8(std::uint32_t k, std::uint32_t ahead,
+                                                   std::uint32_t k_last,
+                                                   const std::uint32_t* partner,
+                                                   const GrainShape* shape,
+                                                   const GrainMotion* motion, const Vec3* spring) {
+  for (std::uint32_t q = 0; q < 8; ++q) {
+    const std::uint32_t j_ahead = partner[std::min(k + q + ahead, k_last)];
+    __builtin_prefetch(&shape[j_ahead]);
+    __builtin_prefetch(&motion[j_ahead]);
+  }
+  const Vec3* s_ahead = &spring[std::min(k + ahead, k_last)];
+  __builtin_prefetch(s_ahead);
+  __builtin_prefetch(reinterpret_cast<const char*>(s_ahead) + 64);
+  __builtin_prefetch(reinterpret_cast<const char*>(s_ahead) + 128);
+}
+
+// The touched flags of pairs [k, k + 8) from the comparison mask `touch` (bit q: pair k + q
+// touches), as one 8-byte word, and the pairs that touched before and not now appended to
+// `separated` (rare).
+[[gnu::always_inline]] inline void store_flags8(std::uint32_t k, unsigned touch,
+                                                std::uint8_t* touched, std::uint32_t* separated,
+                                                std::uint32_t& ns) {
+  std::uint64_t was;
+  std::memcpy(&was, touched + k, sizeof was);
+  std::memcpy(touched + k, &kMaskBytes[touch & 0xFFu], sizeof was);
+  for (unsigned sep = bytes_to_mask(was) & ~touch & 0xFFu; sep; sep &= sep - 1)
+    separated[ns++] = k + static_cast<std::uint32_t>(__builtin_ctz(sep));
+}
+
 #ifdef INTRUDE_GATHER_SIMD
 #define INTRUDE_AVX512 __attribute__((target("avx512f,avx512vl")))
 
@@ -189,15 +220,7 @@ INTRUDE_AVX512 void split_avx512(std::uint32_t kb, std::uint32_t ke, std::uint32
                                  std::uint32_t& ns) {
   std::uint32_t k = kb;
   for (; k + 8 <= ke; k += 8) {
-    for (std::uint32_t q = 0; q < 8; ++q) {
-      const std::uint32_t j_ahead = partner[std::min(k + q + ahead, k_last)];
-      __builtin_prefetch(&shape[j_ahead]);
-      __builtin_prefetch(&motion[j_ahead]);
-    }
-    const Vec3* s_ahead = &spring[std::min(k + ahead, k_last)];
-    __builtin_prefetch(s_ahead);
-    __builtin_prefetch(reinterpret_cast<const char*>(s_ahead) + 64);
-    __builtin_prefetch(reinterpret_cast<const char*>(s_ahead) + 128);
+    prefetch_ahead8(k, ahead, k_last, partner, shape, motion, spring);
     __m512d cols[8];
     shape_columns(shape, owner + k, partner + k, cols);
     const __m512d dx = _mm512_sub_pd(cols[0], cols[4]);
@@ -217,13 +240,7 @@ INTRUDE_AVX512 void split_avx512(std::uint32_t kb, std::uint32_t ke, std::uint32
     const auto t = static_cast<std::uint32_t>(__builtin_popcount(touch));
     nt += t;
     na += 8 - t;
-    // The flags of the eight pairs as one 8-byte word; separations are rare.
-    std::uint64_t was;
-    std::memcpy(&was, touched + k, sizeof was);
-    std::memcpy(touched + k, &kMaskBytes[touch], sizeof was);
-    for (unsigned sep = bytes_to_mask(was) & ~static_cast<unsigned>(touch) & 0xFFu; sep;
-         sep &= sep - 1)
-      separated[ns++] = k + static_cast<std::uint32_t>(__builtin_ctz(sep));
+    store_flags8(k, touch, touched, separated, ns);
   }
   for (; k < ke; ++k)
     split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touched, touching, nt, apart,
@@ -249,6 +266,15 @@ INTRUDE_AVX2 inline void shape_columns4(const GrainShape* shape, const std::uint
                                         __m256d c[4]) {
   __m256d rows[4];
   for (int q = 0; q < 4; ++q) rows[q] = _mm256_load_pd(&shape[idx[q]].x);
+  transpose4(rows, c);
+}
+
+// Columns of half `half` (0: v, w.x; 1: w.y, w.z, m, material) of the four records idx[0..4).
+INTRUDE_AVX2 inline void motion_columns4(const GrainMotion* motion, const std::uint32_t* idx,
+                                         int half, __m256d c[4]) {
+  __m256d rows[4];
+  for (int q = 0; q < 4; ++q)
+    rows[q] = _mm256_load_pd(reinterpret_cast<const double*>(&motion[idx[q]]) + 4 * half);
   transpose4(rows, c);
 }
 
@@ -279,19 +305,15 @@ INTRUDE_AVX2 void gather8_avx2(HertzBatch& b, std::size_t s, const std::uint32_t
     _mm256_storeu_pd(b.rj + l, cj[3]);
     // Motion records as two rows each: [v, w.x] and [w.y, w.z, m, material] (the material
     // column is not used).
-    for (int q = 0; q < 4; ++q) rows[q] = _mm256_load_pd(&motion[i[h + q]].velocity.x);
-    transpose4(rows, ci);
-    for (int q = 0; q < 4; ++q) rows[q] = _mm256_load_pd(&motion[j[h + q]].velocity.x);
-    transpose4(rows, cj);
+    motion_columns4(motion, i + h, 0, ci);
+    motion_columns4(motion, j + h, 0, cj);
     _mm256_storeu_pd(b.rvx + l, _mm256_sub_pd(ci[0], cj[0]));
     _mm256_storeu_pd(b.rvy + l, _mm256_sub_pd(ci[1], cj[1]));
     _mm256_storeu_pd(b.rvz + l, _mm256_sub_pd(ci[2], cj[2]));
     _mm256_storeu_pd(b.wix + l, ci[3]);
     _mm256_storeu_pd(b.wjx + l, cj[3]);
-    for (int q = 0; q < 4; ++q) rows[q] = _mm256_load_pd(&motion[i[h + q]].angular_velocity.y);
-    transpose4(rows, ci);
-    for (int q = 0; q < 4; ++q) rows[q] = _mm256_load_pd(&motion[j[h + q]].angular_velocity.y);
-    transpose4(rows, cj);
+    motion_columns4(motion, i + h, 1, ci);
+    motion_columns4(motion, j + h, 1, cj);
     _mm256_storeu_pd(b.wiy + l, ci[0]);
     _mm256_storeu_pd(b.wiz + l, ci[1]);
     _mm256_storeu_pd(b.mi + l, ci[2]);
@@ -333,15 +355,7 @@ INTRUDE_AVX2 void split_avx2(std::uint32_t kb, std::uint32_t ke, std::uint32_t a
                              std::uint32_t& na, std::uint32_t* separated, std::uint32_t& ns) {
   std::uint32_t k = kb;
   for (; k + 8 <= ke; k += 8) {
-    for (std::uint32_t q = 0; q < 8; ++q) {
-      const std::uint32_t j_ahead = partner[std::min(k + q + ahead, k_last)];
-      __builtin_prefetch(&shape[j_ahead]);
-      __builtin_prefetch(&motion[j_ahead]);
-    }
-    const Vec3* s_ahead = &spring[std::min(k + ahead, k_last)];
-    __builtin_prefetch(s_ahead);
-    __builtin_prefetch(reinterpret_cast<const char*>(s_ahead) + 64);
-    __builtin_prefetch(reinterpret_cast<const char*>(s_ahead) + 128);
+    prefetch_ahead8(k, ahead, k_last, partner, shape, motion, spring);
     unsigned touch = 0;
     for (std::uint32_t h = 0; h < 8; h += 4) {
       __m256d ci[4], cj[4];
@@ -370,11 +384,7 @@ INTRUDE_AVX2 void split_avx2(std::uint32_t kb, std::uint32_t ke, std::uint32_t a
     const auto t = static_cast<std::uint32_t>(__builtin_popcount(touch));
     nt += t;
     na += 8 - t;
-    std::uint64_t was;
-    std::memcpy(&was, touched + k, sizeof was);
-    std::memcpy(touched + k, &kMaskBytes[touch], sizeof was);
-    for (unsigned sep = bytes_to_mask(was) & away; sep; sep &= sep - 1)
-      separated[ns++] = k + static_cast<std::uint32_t>(__builtin_ctz(sep));
+    store_flags8(k, touch, touched, separated, ns);
   }
   for (; k < ke; ++k)
     split_one(k, ahead, k_last, owner, partner, shape, motion, spring, touched, touching, nt, apart,
