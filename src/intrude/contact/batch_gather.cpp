@@ -111,6 +111,8 @@ inline unsigned bytes_to_mask(std::uint64_t x) {
 
 #ifdef INTRUDE_GATHER_SIMD
 #define INTRUDE_AVX512 __attribute__((target("avx512f,avx512vl")))
+// (AVX-512 F includes AVX2: the AVX-512 functions inline the AVX2 helpers below.)
+#define INTRUDE_AVX2 __attribute__((target("avx2")))
 
 // Rows r[0..8) of eight doubles become columns c[0..8) (c[m][q] = r[q][m]): 24 shuffles.
 INTRUDE_AVX512 inline void transpose8(const __m512d r[8], __m512d c[8]) {
@@ -148,8 +150,29 @@ INTRUDE_AVX512 inline void shape_columns(const GrainShape* shape, const std::uin
   transpose8(rows, cols);
 }
 
+// The owners i[q] and partners j[q] of the pairs pair[0..8).
+[[gnu::always_inline]] inline void pair_ends8(const std::uint32_t* pair, const std::uint32_t* owner,
+                                              const std::uint32_t* partner, std::uint32_t* i,
+                                              std::uint32_t* j) {
+  for (int q = 0; q < 8; ++q) {
+    i[q] = owner[pair[q]];
+    j[q] = partner[pair[q]];
+  }
+}
+
+// The bookkeeping lanes [s, s + 8): pair, owner and partner indices.
+INTRUDE_AVX2 inline void store_indices8(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
+                                        const std::uint32_t* i, const std::uint32_t* j) {
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair + s),
+                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pair)));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.owner + s),
+                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(i)));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.partner + s),
+                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(j)));
+}
+
 // [spring a, 0 | spring c, 0]: three doubles each (nothing is read past the end of the array).
-INTRUDE_AVX512 inline __m256d one_spring(const Vec3* spring, std::uint32_t a) {
+INTRUDE_AVX2 inline __m256d one_spring(const Vec3* spring, std::uint32_t a) {
   // x, y as one 16-byte load and z as one 8-byte load: loads that cover exactly the spring, so
   // that they are forwarded from the stores of the last flush like the scalar loads were.
   return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(&spring[a].x)),
@@ -165,10 +188,7 @@ INTRUDE_AVX512 void gather8_avx512(HertzBatch& b, std::size_t s, const std::uint
                                    const GrainShape* shape, const GrainMotion* motion,
                                    const Vec3* spring) {
   std::uint32_t i[8], j[8];
-  for (int q = 0; q < 8; ++q) {
-    i[q] = owner[pair[q]];
-    j[q] = partner[pair[q]];
-  }
+  pair_ends8(pair, owner, partner, i, j);
   __m512d rows[8], cols[8];
   shape_columns(shape, i, j, cols);
   _mm512_storeu_pd(b.dx + s, _mm512_sub_pd(cols[0], cols[4]));
@@ -203,12 +223,7 @@ INTRUDE_AVX512 void gather8_avx512(HertzBatch& b, std::size_t s, const std::uint
   _mm512_storeu_pd(b.sx + s, _mm512_shuffle_f64x2(lo01, lo23, 0x88));
   _mm512_storeu_pd(b.sz + s, _mm512_shuffle_f64x2(lo01, lo23, 0xDD));
   _mm512_storeu_pd(b.sy + s, _mm512_shuffle_f64x2(hi01, hi23, 0x88));
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair + s),
-                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pair)));
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.owner + s),
-                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(i)));
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.partner + s),
-                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(j)));
+  store_indices8(b, s, pair, i, j);
 }
 
 INTRUDE_AVX512 void split_avx512(std::uint32_t kb, std::uint32_t ke, std::uint32_t ahead,
@@ -247,8 +262,6 @@ INTRUDE_AVX512 void split_avx512(std::uint32_t kb, std::uint32_t ke, std::uint32
               na, separated, ns);
 }
 
-#define INTRUDE_AVX2 __attribute__((target("avx2")))
-
 // Rows r[0..4) of four doubles become columns c[0..4) (c[m][q] = r[q][m]): 8 shuffles.
 INTRUDE_AVX2 inline void transpose4(const __m256d r[4], __m256d c[4]) {
   const __m256d t0 = _mm256_unpacklo_pd(r[0], r[1]);  // r0_0 r1_0 r0_2 r1_2
@@ -278,10 +291,13 @@ INTRUDE_AVX2 inline void motion_columns4(const GrainMotion* motion, const std::u
   transpose4(rows, c);
 }
 
-// [spring a | z, 0] as one_spring above, without AVX-512.
-INTRUDE_AVX2 inline __m256d one_spring_avx2(const Vec3* spring, std::uint32_t a) {
-  return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(&spring[a].x)),
-                              _mm_load_sd(&spring[a].z), 1);
+// x[0..4), y[0..4), z[0..4) = the first three columns of ci minus those of cj (d = x_i - x_j,
+// rv = v_i - v_j, lane by lane).
+INTRUDE_AVX2 inline void store_differences(double* x, double* y, double* z, const __m256d ci[4],
+                                           const __m256d cj[4]) {
+  _mm256_storeu_pd(x, _mm256_sub_pd(ci[0], cj[0]));
+  _mm256_storeu_pd(y, _mm256_sub_pd(ci[1], cj[1]));
+  _mm256_storeu_pd(z, _mm256_sub_pd(ci[2], cj[2]));
 }
 
 INTRUDE_AVX2 void gather8_avx2(HertzBatch& b, std::size_t s, const std::uint32_t* pair,
@@ -289,27 +305,20 @@ INTRUDE_AVX2 void gather8_avx2(HertzBatch& b, std::size_t s, const std::uint32_t
                                const GrainShape* shape, const GrainMotion* motion,
                                const Vec3* spring) {
   std::uint32_t i[8], j[8];
-  for (int q = 0; q < 8; ++q) {
-    i[q] = owner[pair[q]];
-    j[q] = partner[pair[q]];
-  }
+  pair_ends8(pair, owner, partner, i, j);
   for (int h = 0; h < 8; h += 4) {
     const std::size_t l = s + static_cast<std::size_t>(h);
     __m256d ci[4], cj[4], rows[4];
     shape_columns4(shape, i + h, ci);
     shape_columns4(shape, j + h, cj);
-    _mm256_storeu_pd(b.dx + l, _mm256_sub_pd(ci[0], cj[0]));
-    _mm256_storeu_pd(b.dy + l, _mm256_sub_pd(ci[1], cj[1]));
-    _mm256_storeu_pd(b.dz + l, _mm256_sub_pd(ci[2], cj[2]));
+    store_differences(b.dx + l, b.dy + l, b.dz + l, ci, cj);
     _mm256_storeu_pd(b.ri + l, ci[3]);
     _mm256_storeu_pd(b.rj + l, cj[3]);
     // Motion records as two rows each: [v, w.x] and [w.y, w.z, m, material] (the material
     // column is not used).
     motion_columns4(motion, i + h, 0, ci);
     motion_columns4(motion, j + h, 0, cj);
-    _mm256_storeu_pd(b.rvx + l, _mm256_sub_pd(ci[0], cj[0]));
-    _mm256_storeu_pd(b.rvy + l, _mm256_sub_pd(ci[1], cj[1]));
-    _mm256_storeu_pd(b.rvz + l, _mm256_sub_pd(ci[2], cj[2]));
+    store_differences(b.rvx + l, b.rvy + l, b.rvz + l, ci, cj);
     _mm256_storeu_pd(b.wix + l, ci[3]);
     _mm256_storeu_pd(b.wjx + l, cj[3]);
     motion_columns4(motion, i + h, 1, ci);
@@ -320,18 +329,13 @@ INTRUDE_AVX2 void gather8_avx2(HertzBatch& b, std::size_t s, const std::uint32_t
     _mm256_storeu_pd(b.wjy + l, cj[0]);
     _mm256_storeu_pd(b.wjz + l, cj[1]);
     _mm256_storeu_pd(b.mj + l, cj[2]);
-    for (int q = 0; q < 4; ++q) rows[q] = one_spring_avx2(spring, pair[h + q]);
+    for (int q = 0; q < 4; ++q) rows[q] = one_spring(spring, pair[h + q]);
     transpose4(rows, ci);
     _mm256_storeu_pd(b.sx + l, ci[0]);
     _mm256_storeu_pd(b.sy + l, ci[1]);
     _mm256_storeu_pd(b.sz + l, ci[2]);
   }
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair + s),
-                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pair)));
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.owner + s),
-                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(i)));
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.partner + s),
-                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(j)));
+  store_indices8(b, s, pair, i, j);
 }
 
 // kCompress[m] lists the positions of the set bits of m in ascending order (the rest zero):
